@@ -21,8 +21,31 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_compile_options(-Wall -Wextra -Wpedantic)
 # Bit-reproducibility: no fused multiply-add contraction, no fast-math.
 add_compile_options(-ffp-contract=off)
+# sqrt without the errno call: vectorisable; the results are the same.
+add_compile_options(-fno-math-errno)
 if(QUICKSAND_NATIVE)
   add_compile_options(-march=native)
+endif()
+# The pair kernel's arithmetic stages are SIMD loops. AVX2 runs them 4 doubles
+# wide (SSE2, the x86-64 baseline: 2); without FMA (Eigen would use it on its
+# own, whatever -ffp-contract says) every result is the same bits as the
+# baseline build's. Used when the building machine can run it.
+option(QUICKSAND_AVX2 "Use AVX2 (without FMA) when the build machine supports it" ON)
+if(QUICKSAND_AVX2 AND NOT QUICKSAND_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-mavx2 -mno-fma")
+  check_cxx_source_runs("
+    #include <immintrin.h>
+    int main() {
+      if (!__builtin_cpu_supports(\"avx2\")) return 1;
+      volatile double x = 2.0;
+      __m256d v = _mm256_sqrt_pd(_mm256_set1_pd(x));
+      return _mm256_cvtsd_f64(v) > 1.0 ? 0 : 1;
+    }" QUICKSAND_HAVE_AVX2)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(QUICKSAND_HAVE_AVX2)
+    add_compile_options(-mavx2 -mno-fma)
+  endif()
 endif()
 
 if(QUICKSAND_FUZZ)

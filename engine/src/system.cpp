@@ -95,11 +95,23 @@ void System::compute_forces(double history_dt) {
 // Every contact still sees exactly the same operations in the same order.
 namespace {
 constexpr std::size_t kPairBlock = 64;
-// What the stages pass on for one touching pair of a block.
-struct TouchingPair {
-  std::uint32_t c, i, j;  // pair, first, second
-  Vec3 d, n, vt;          // branch vector, unit normal, tangential relative velocity
-  double dist2, overlap, m_eff, a, n_elastic, n_total, kt;  // kt = 8 G* a
+// What the stages pass on for the touching pairs of a block, as arrays (one
+// entry per touching pair) so that the arithmetic stages run as SIMD loops:
+// the same operations per contact, several contacts per instruction.
+struct TouchingBlock {
+  std::uint32_t c[kPairBlock], i[kPairBlock], j[kPairBlock];  // pair, first, second
+  // Stage 1: branch vector and its squared length.
+  double dx[kPairBlock], dy[kPairBlock], dz[kPairBlock], dist2[kPairBlock];
+  // Gathered particle data: radii, masses, u_j - u_i, spins.
+  double ri[kPairBlock], rj[kPairBlock], mi[kPairBlock], mj[kPairBlock];
+  double dux[kPairBlock], duy[kPairBlock], duz[kPairBlock];
+  double wix[kPairBlock], wiy[kPairBlock], wiz[kPairBlock], wjx[kPairBlock], wjy[kPairBlock], wjz[kPairBlock];
+  // Stage 2: unit normal, tangential relative velocity, Hertz and damping.
+  double nx[kPairBlock], ny[kPairBlock], nz[kPairBlock], vtx[kPairBlock], vty[kPairBlock], vtz[kPairBlock];
+  double overlap[kPairBlock], m_eff[kPairBlock], n_elastic[kPairBlock], n_total[kPairBlock];
+  double kt[kPairBlock];  // 8 G* a
+  Vec3 n(std::size_t q) const { return Vec3(nx[q], ny[q], nz[q]); }
+  Vec3 vt(std::size_t q) const { return Vec3(vtx[q], vty[q], vtz[q]); }
 };
 }  // namespace
 
@@ -115,9 +127,13 @@ void System::compute_pair_forces(double history_dt) {
   const double beta = material.damping_ratio;
   const std::size_t m = nl.size();
   const std::size_t blocks = (m + kPairBlock - 1) / kPairBlock;
+  // L's entries as scalars for the SIMD stage (L d row by row, summed in
+  // Eigen's order: (L_r0 d0 + L_r1 d1) + L_r2 d2).
+  const double l00 = L(0, 0), l01 = L(0, 1), l02 = L(0, 2), l10 = L(1, 0), l11 = L(1, 1), l12 = L(1, 2),
+               l20 = L(2, 0), l21 = L(2, 1), l22 = L(2, 2);
 #pragma omp parallel for schedule(static)
   for (std::size_t b = 0; b < blocks; ++b) {
-    TouchingPair touch[kPairBlock];
+    TouchingBlock t;
     std::uint32_t apart[kPairBlock];
     std::size_t k = 0, k_apart = 0;
     const std::size_t c_end = std::min(m, (b + 1) * kPairBlock);
@@ -130,12 +146,13 @@ void System::compute_pair_forces(double history_dt) {
       const double rsum = p.radius[i] + p.radius[j];
       const double dist2 = d.squaredNorm();
       const bool touching = dist2 < rsum * rsum;
-      TouchingPair& t = touch[k];
-      t.c = static_cast<std::uint32_t>(c);
-      t.i = i;
-      t.j = j;
-      t.d = d;
-      t.dist2 = dist2;
+      t.c[k] = static_cast<std::uint32_t>(c);
+      t.i[k] = i;
+      t.j[k] = j;
+      t.dx[k] = d[0];
+      t.dy[k] = d[1];
+      t.dz[k] = d[2];
+      t.dist2[k] = dist2;
       apart[k_apart] = static_cast<std::uint32_t>(c);
       k += touching;
       k_apart += !touching;
@@ -150,33 +167,66 @@ void System::compute_pair_forces(double history_dt) {
       pair_overlap[c] = 0.0;
       pair_normal[c].setZero();
     }
-    // Stage 2: normal, relative velocity, Hertz force, normal damping.
+    // The touching pairs' particle data, side by side for the next stage.
     for (std::size_t q = 0; q < k; ++q) {
-      TouchingPair& t = touch[q];
-      const std::uint32_t i = t.i, j = t.j;
-      const Vec3& d = t.d;
-      const double ri = p.radius[i], rj = p.radius[j];
+      const std::uint32_t i = t.i[q], j = t.j[q];
+      t.ri[q] = p.radius[i];
+      t.rj[q] = p.radius[j];
+      t.mi[q] = p.mass[i];
+      t.mj[q] = p.mass[j];
+      const Vec3 du = p.u[j] - p.u[i];
+      t.dux[q] = du[0];
+      t.duy[q] = du[1];
+      t.duz[q] = du[2];
+      t.wix[q] = p.omega[i][0];
+      t.wiy[q] = p.omega[i][1];
+      t.wiz[q] = p.omega[i][2];
+      t.wjx[q] = p.omega[j][0];
+      t.wjy[q] = p.omega[j][1];
+      t.wjz[q] = p.omega[j][2];
+    }
+    // Stage 2: normal, relative velocity, Hertz force, normal damping.
+#pragma omp simd
+    for (std::size_t q = 0; q < k; ++q) {
+      const double ri = t.ri[q], rj = t.rj[q];
       const double rsum = ri + rj;
-      const double dist = std::sqrt(t.dist2);
-      t.n = d / dist;
-      t.overlap = rsum - dist;
-      const Vec3& n = t.n;
+      const double dist = std::sqrt(t.dist2[q]);
+      const double dx = t.dx[q], dy = t.dy[q], dz = t.dz[q];
+      const double nx = dx / dist, ny = dy / dist, nz = dz / dist;
+      const double overlap = rsum - dist;
       const double r_eff = ri * rj / rsum;
-      t.m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-      const double arm_i = ri - 0.5 * t.overlap, arm_j = rj - 0.5 * t.overlap;
-
+      const double m_eff = t.mi[q] * t.mj[q] / (t.mi[q] + t.mj[q]);
+      const double arm_i = ri - 0.5 * overlap, arm_j = rj - 0.5 * overlap;
       // Velocity of j's contact point relative to i's, including the image's
-      // field velocity L (h k) through L d.
-      const Vec3 v = p.u[j] - p.u[i] + L * d - p.omega[j].cross(arm_j * n) - p.omega[i].cross(arm_i * n);
-      const double vn = v.dot(n);
-      t.vt = v - vn * n;
-
-      t.a = hertz::contact_radius(r_eff, t.overlap);
-      t.n_elastic = hertz::normal_force(e_eff, t.a, t.overlap);
-      t.kt = 8.0 * g_eff * t.a;
-      const double kn = hertz::normal_stiffness(e_eff, t.a);
+      // field velocity L (h k) through L d:
+      // v = (u_j - u_i) + L d - omega_j x (arm_j n) - omega_i x (arm_i n).
+      const double ldx = l00 * dx + l01 * dy + l02 * dz;
+      const double ldy = l10 * dx + l11 * dy + l12 * dz;
+      const double ldz = l20 * dx + l21 * dy + l22 * dz;
+      const double bjx = arm_j * nx, bjy = arm_j * ny, bjz = arm_j * nz;
+      const double bix = arm_i * nx, biy = arm_i * ny, biz = arm_i * nz;
+      const double wjx = t.wjx[q], wjy = t.wjy[q], wjz = t.wjz[q];
+      const double wix = t.wix[q], wiy = t.wiy[q], wiz = t.wiz[q];
+      const double vx = t.dux[q] + ldx - (wjy * bjz - wjz * bjy) - (wiy * biz - wiz * biy);
+      const double vy = t.duy[q] + ldy - (wjz * bjx - wjx * bjz) - (wiz * bix - wix * biz);
+      const double vz = t.duz[q] + ldz - (wjx * bjy - wjy * bjx) - (wix * biy - wiy * bix);
+      const double vn = vx * nx + vy * ny + vz * nz;
+      t.nx[q] = nx;
+      t.ny[q] = ny;
+      t.nz[q] = nz;
+      t.vtx[q] = vx - vn * nx;
+      t.vty[q] = vy - vn * ny;
+      t.vtz[q] = vz - vn * nz;
+      t.overlap[q] = overlap;
+      t.m_eff[q] = m_eff;
+      const double a = hertz::contact_radius(r_eff, overlap);
+      const double n_elastic = hertz::normal_force(e_eff, a, overlap);
+      t.n_elastic[q] = n_elastic;
+      t.kt[q] = 8.0 * g_eff * a;
+      const double kn = hertz::normal_stiffness(e_eff, a);
       // Damping never makes the normal force attractive.
-      t.n_total = std::max(0.0, t.n_elastic - damping::coefficient(beta, t.m_eff, kn) * vn);
+      const double n_total = n_elastic - damping::coefficient(beta, m_eff, kn) * vn;
+      t.n_total[q] = n_total > 0.0 ? n_total : 0.0;
     }
     // Stage 3: rotate the stored spring (and branch axis) into the current
     // contact plane, and turn it with the pair's mean spin about the normal
@@ -184,12 +234,11 @@ void System::compute_pair_forces(double history_dt) {
     // pair spinning rigidly about n would see its tangential force fixed in
     // space; the first-order rotation is then rescaled to the old magnitude).
     for (std::size_t q = 0; q < k; ++q) {
-      const TouchingPair& t = touch[q];
-      ContactState& st = nl.state[t.c];
-      const Vec3& n = t.n;
+      ContactState& st = nl.state[t.c[q]];
+      const Vec3 n = t.n(q);
       if (st.touching) {
         const double t_old = st.tangential_force.norm();
-        const double twist = 0.5 * (p.omega[t.i] + p.omega[t.j]).dot(n) * history_dt;
+        const double twist = 0.5 * (p.omega[t.i[q]] + p.omega[t.j[q]]).dot(n) * history_dt;
         st.tangential_force -= st.tangential_force.dot(n) * n;
         st.tangential_force += twist * n.cross(st.tangential_force);
         const double t_new = st.tangential_force.norm();
@@ -204,20 +253,19 @@ void System::compute_pair_forces(double history_dt) {
       }
     }
     // Stage 4: the tangential law.
-    for (std::size_t q = 0; q < k; ++q) {
-      const TouchingPair& t = touch[q];
-      Tangential::update(nl.state[t.c], t.vt * history_dt, t.n_elastic, t.kt, mu);
-    }
+    for (std::size_t q = 0; q < k; ++q)
+      Tangential::update(nl.state[t.c[q]], t.vt(q) * history_dt, t.n_elastic[q], t.kt[q], mu);
     // Stage 5: tangential damping while sticking; the pair's results.
     for (std::size_t q = 0; q < k; ++q) {
-      const TouchingPair& t = touch[q];
-      const ContactState& st = nl.state[t.c];
+      const std::uint32_t c = t.c[q];
+      const ContactState& st = nl.state[c];
+      const Vec3 n = t.n(q);
       Vec3 f = st.tangential_force;
-      if (!st.sliding) f += damping::coefficient(beta, t.m_eff, t.kt) * t.vt;
-      pair_force[t.c] = f - t.n_total * t.n;  // on i
-      pair_normal[t.c] = t.n;
-      pair_overlap[t.c] = t.overlap;
-      pair_moment[t.c] = t.n.cross(f);
+      if (!st.sliding) f += damping::coefficient(beta, t.m_eff[q], t.kt[q]) * t.vt(q);
+      pair_force[c] = f - t.n_total[q] * n;  // on i
+      pair_normal[c] = n;
+      pair_overlap[c] = t.overlap[q];
+      pair_moment[c] = n.cross(f);
     }
   }
 }
