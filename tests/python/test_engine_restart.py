@@ -1,7 +1,8 @@
 """Trustworthy runs, tested through the dem CLI: a run killed with SIGKILL and
 resumed from its checkpoint gives bit-identical series and final state to an
-uninterrupted run; 1 and 2 threads give identical bits; a killed run leaves
-no output file that looks complete."""
+uninterrupted run; 1 and 2 threads give identical bits; the AVX2 build and the
+x86-64 baseline build give identical bits; a killed run leaves no output file
+that looks complete."""
 import json
 import os
 import signal
@@ -135,3 +136,45 @@ def test_resume_refuses_a_different_config(sample, tmp_path):
     assert r.returncode != 0
     assert "different config" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def baseline_build():
+    """The engine built for the x86-64 baseline (no AVX2), next to build/."""
+    out = ROOT / "build-baseline"
+    for cmd in (["cmake", "-S", str(ROOT), "-B", str(out), "-DCMAKE_BUILD_TYPE=Release",
+                 "-DQUICKSAND_AVX2=OFF", "-DQUICKSAND_BUILD_TESTS=OFF"],
+                ["cmake", "--build", str(out), "-j2", "--target", "dem"]):
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    return out / "bin" / "dem"
+
+
+def build_uses_avx2():
+    cache = ROOT / "build" / "CMakeCache.txt"
+    return cache.exists() and "QUICKSAND_HAVE_AVX2:INTERNAL=1" in cache.read_text()
+
+
+@pytest.mark.skipif(not build_uses_avx2(), reason="build/ has no AVX2 (this CPU lacks it): "
+                    "both builds would be the baseline")
+def test_avx2_build_gives_the_baseline_bits(tmp_path):
+    """The SIMD stage computes several contacts per instruction, never other
+    operations: a sample prepared and a run made by the AVX2 build equal the
+    baseline build's bit for bit."""
+    baseline = baseline_build()
+    prep = write_json(tmp_path / "prep.json", {
+        "particles": {"diameters": [0.28e-3, 0.29e-3, 0.30e-3], "counts": [60, 120, 60]},
+        "mean_stress": 1e5, "seed": 3, "prepare": {"compaction_friction": 0.3},
+    })
+    cfg = run_config(tmp_path, steps=2000)
+    outs = []
+    for name, dem in (("avx2", DEM), ("baseline", baseline)):
+        sample, run = tmp_path / f"{name}_s.h5", tmp_path / f"{name}_r.h5"
+        subprocess.run([str(dem), "prepare", str(prep), "-o", str(sample), "--quiet"], check=True,
+                       capture_output=True)
+        subprocess.run([str(dem), "run", str(cfg), "--sample", str(sample), "-o", str(run), "--quiet"],
+                       check=True, capture_output=True)
+        with h5py.File(sample, "r") as f:
+            particles = {k: f["particles"][k][()] for k in f["particles"]}
+        outs.append((particles, *read_all(run)))
+    for a, b in zip(outs[0], outs[1]):
+        assert_bit_identical(a, b)
