@@ -200,6 +200,8 @@ void System::compute_pair_forces(double history_dt) {
       // Velocity of j's contact point relative to i's, including the image's
       // field velocity L (h k) through L d:
       // v = (u_j - u_i) + L d - omega_j x (arm_j n) - omega_i x (arm_i n).
+      // Written in Eigen's order (cross: (a1 b2 - a2 b1, a2 b0 - a0 b2,
+      // a0 b1 - a1 b0); dot: (x0 y0 + x1 y1) + x2 y2): the bits depend on it.
       const double ldx = l00 * dx + l01 * dy + l02 * dz;
       const double ldy = l10 * dx + l11 * dy + l12 * dz;
       const double ldz = l20 * dx + l21 * dy + l22 * dz;
