@@ -19,7 +19,7 @@ const char* kUsage =
     "  dem prepare CONFIG.json -o SAMPLE.h5 [--threads N] [--quiet]\n"
     "  dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume] [--quiet]\n"
     "  dem info FILE.h5\n"
-    "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K]\n"
+    "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW]\n"
     "  dem --version\n"
     "Run 'dem COMMAND --help' for details. Config keys: docs/config.md.\n";
 
@@ -40,15 +40,17 @@ const char* kRunHelp =
 const char* kInfoHelp = "dem info FILE.h5\n  Prints what a sample, run or checkpoint file holds.\n";
 
 const char* kBenchHelp =
-    "dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K]\n"
+    "dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW]\n"
     "  Measures ns per particle-step of constant-volume UTC (Hertz +\n"
     "  Mindlin-Deresiewicz, friction 0.5). Without --sample it first builds a\n"
     "  dense 3600-sphere sample of the paper's size distribution at 100 kPa.\n"
-    "  --replicate K tiles the sample K x K x K for scaling runs.\n";
+    "  --replicate K tiles the sample K x K x K for scaling runs.\n"
+    "  --tangential mindlin_noslip times the no-slip law instead (closer to the\n"
+    "  peers' incremental laws, see bench/README.md).\n";
 
 struct Args {
   std::vector<std::string> positional;
-  std::string output, sample;
+  std::string output, sample, tangential;
   std::optional<int> threads;
   std::int64_t steps = 2000;
   int replicate = 1;
@@ -77,6 +79,7 @@ Args parse(int argc, char** argv, int first) {
     else if (s == "--threads") a.threads = parse_int(s, value(), 1, 1024);
     else if (s == "--steps") a.steps = parse_int(s, value(), 1, 1000000000);
     else if (s == "--replicate") a.replicate = parse_int(s, value(), 1, 64);
+    else if (s == "--tangential") a.tangential = value();
     else if (s == "--resume") a.resume = true;
     else if (s == "--quiet" || s == "-q") a.quiet = true;
     else if (!s.empty() && s[0] == '-') throw qs::Error("unknown option " + s);
@@ -127,6 +130,7 @@ int dispatch(int argc, char** argv) {
     o.steps = a.steps;
     o.threads = a.threads;
     o.replicate = a.replicate;
+    o.tangential = a.tangential;
     return qs::bench_command(o);
   }
   throw qs::Error("unknown command '" + cmd + "' (prepare, run, info, bench)");

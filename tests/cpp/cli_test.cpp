@@ -103,6 +103,17 @@ TEST_F(Cli, ValidRunSucceeds) {
   EXPECT_TRUE(h5::exists(f, "final/particles/radius"));
 }
 
+TEST_F(Cli, BenchRejectsAnUnknownTangentialLaw) {
+  const auto before = listing(dir);
+  const Result r = run_dem("bench --sample '" + sample + "' --steps 1 --tangential coulomb", dir);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "not one line: " << r.err;
+  EXPECT_NE(r.err.find("--tangential"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("mindlin_noslip"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("coulomb"), std::string::npos) << r.err;
+  EXPECT_EQ(listing(dir), before);
+}
+
 TEST_F(Cli, MalformedJson) {
   const std::string bad = dir.file("bad.json");
   write_text(bad, R"({ "material": { "friction": 0.5, }, "stop": { "steps": 20 )");

@@ -10,6 +10,7 @@ struct BenchOptions {
   std::int64_t steps = 2000;
   std::optional<int> threads;
   int replicate = 1;  // tile the sample k x k x k
+  std::string tangential;  // empty: the engine default (Mindlin-Deresiewicz)
 };
 
 int bench_command(const BenchOptions& options);
