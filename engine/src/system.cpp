@@ -127,8 +127,11 @@ void System::compute_pair_forces(double history_dt) {
   const double beta = material.damping_ratio;
   const std::size_t m = nl.size();
   const std::size_t blocks = (m + kPairBlock - 1) / kPairBlock;
-  // L's entries as scalars for the SIMD stage (L d row by row, summed in
-  // Eigen's order: (L_r0 d0 + L_r1 d1) + L_r2 d2).
+  // L's entries as scalars for the SIMD stage. L d is summed in Eigen's
+  // order, which is not the same for every row: rows 0 and 1 (one SSE
+  // packet) as (L_r0 d0 + L_r1 d1) + L_r2 d2, row 2 as L_20 d0 + (L_21 d1 +
+  // L_22 d2). Off-diagonal L (the preparation servo) shows the difference; a
+  // diagonal L (UTC, UPS) does not.
   const double l00 = L(0, 0), l01 = L(0, 1), l02 = L(0, 2), l10 = L(1, 0), l11 = L(1, 1), l12 = L(1, 2),
                l20 = L(2, 0), l21 = L(2, 1), l22 = L(2, 2);
 #pragma omp parallel for schedule(static)
@@ -204,7 +207,7 @@ void System::compute_pair_forces(double history_dt) {
       // a0 b1 - a1 b0); dot: (x0 y0 + x1 y1) + x2 y2): the bits depend on it.
       const double ldx = l00 * dx + l01 * dy + l02 * dz;
       const double ldy = l10 * dx + l11 * dy + l12 * dz;
-      const double ldz = l20 * dx + l21 * dy + l22 * dz;
+      const double ldz = l20 * dx + (l21 * dy + l22 * dz);  // Eigen's third row (see above)
       const double bjx = arm_j * nx, bjy = arm_j * ny, bjz = arm_j * nz;
       const double bix = arm_i * nx, biy = arm_i * ny, biz = arm_i * nz;
       const double wjx = t.wjx[q], wjy = t.wjy[q], wjz = t.wjz[q];
