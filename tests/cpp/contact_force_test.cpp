@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "test_helpers.hpp"
 
@@ -92,6 +93,69 @@ TEST_P(ContactPipeline, ForcesAndTorquesMatchTheFormulas) {
   // The tangential part must be non-trivial for the test to mean something.
   const Vec3 nn = s.pair_normal[pc];
   EXPECT_GT((e.force_on_0 - e.force_on_0.dot(nn) * nn).norm(), 1e-3 * scale);
+}
+
+// The pipeline computes several contacts per SIMD instruction with the
+// arithmetic written out; rounding must still be that of the plain Eigen
+// expression of the contact law, bit for bit, also with a full velocity
+// gradient (the preparation servo's L has off-diagonal terms; a diagonal L
+// hides the order in which L d is summed; L d dominates v here so that its
+// last bit shows: with the old order 90 of the 900 components differed).
+TEST(ContactPipelineBits, SameBitsAsTheEigenExpressionWithAFullVelocityGradient) {
+  const double beta = 0.05, mu = 0.5, r = 0.15e-3;
+  const Material mat = glass(mu, beta, 5e12);
+  const double dt = 0.2 * rayleigh(mat, r);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    System s = two_spheres(mat, TangentialLaw::mindlin_noslip, r, 1.2 * r, -2e-3 * r, 14.0 * r, dt);
+    const Vec3 c = s.cell.to_cartesian(0.5 * (s.particles.s[0] + s.particles.s[1]));
+    const Vec3 dir = Vec3(uni(rng), uni(rng), uni(rng)).normalized();
+    const double dist = 2.2 * r - (1.0 + uni(rng)) * 1e-3 * r;
+    s.particles.s[0] = s.cell.to_fractional(c - 0.5 * dist * dir);
+    s.particles.s[1] = s.cell.to_fractional(c + 0.5 * dist * dir);
+    Mat3 L;
+    for (int k = 0; k < 9; ++k) L(k / 3, k % 3) = 1e-2 * uni(rng);  // L d dominates v
+    s.cell.set_velocity_gradient(L);
+    for (int q = 0; q < 2; ++q) {
+      s.particles.u[q] = 1e-8 * Vec3(uni(rng), uni(rng), uni(rng));
+      s.particles.omega[q] = 1e-8 / r * Vec3(uni(rng), uni(rng), uni(rng));
+    }
+    s.neighbors.build(s.particles, s.cell);
+    s.compute_forces(dt);
+    const long pc = find_pair(s, 0, 1);
+    ASSERT_GE(pc, 0);
+    // The contact law as one Eigen expression per quantity (the engine's
+    // pair-at-a-time formulation), for a fresh contact under the no-slip law.
+    const Particles& p = s.particles;
+    const Vec3 d = s.cell.h() * (p.s[1] + s.neighbors.shift[pc].cast<double>() - p.s[0]);
+    const double ri = p.radius[0], rj = p.radius[1], rsum = ri + rj;
+    const double dd = std::sqrt(d.squaredNorm());
+    const Vec3 n = d / dd;
+    const double overlap = rsum - dd;
+    const double r_eff = ri * rj / rsum;
+    const double m_eff = p.mass[0] * p.mass[1] / (p.mass[0] + p.mass[1]);
+    const double arm_i = ri - 0.5 * overlap, arm_j = rj - 0.5 * overlap;
+    const Vec3 v = p.u[1] - p.u[0] + L * d - p.omega[1].cross(arm_j * n) - p.omega[0].cross(arm_i * n);
+    const double vn = v.dot(n);
+    const Vec3 vt = v - vn * n;
+    const double a = std::sqrt(r_eff * overlap);
+    const double n_el = (4.0 / 3.0) * mat.effective_modulus() * a * overlap;
+    const double kt = 8.0 * mat.effective_shear_modulus() * a;
+    const double kn = 2.0 * mat.effective_modulus() * a;
+    const double n_total = std::max(0.0, n_el - 2.0 * beta * std::sqrt(m_eff * kn) * vn);
+    Vec3 t = kt * (vt * dt);
+    const double t_norm = t.norm(), limit = mu * n_el;
+    const bool sliding = t_norm >= limit;
+    if (sliding) t *= limit / t_norm;
+    Vec3 f = t;
+    if (!sliding) f += 2.0 * beta * std::sqrt(m_eff * kt) * vt;
+    const Vec3 expected = f - n_total * n;
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(s.pair_force[pc][k], expected[k]) << "trial " << trial << ", component " << k;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 300);
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, ContactPipeline,
