@@ -26,7 +26,7 @@ add_compile_options(-fno-math-errno)
 if(QUICKSAND_NATIVE)
   add_compile_options(-march=native)
 endif()
-# The pair kernel's arithmetic stages are SIMD loops. AVX2 runs them 4 doubles
+# The pair kernel's normal-force stage is a SIMD loop. AVX2 runs it 4 doubles
 # wide (SSE2, the x86-64 baseline: 2); without FMA (Eigen would use it on its
 # own, whatever -ffp-contract says) every result is the same bits as the
 # baseline build's. Used when the building machine can run it.

@@ -67,14 +67,8 @@ long peak_rss_kib() {
 
 int bench_command(const BenchOptions& o) {
   EngineSettings engine;
-  if (!o.tangential.empty()) {  // checked before any work
-    try {
-      engine.law = parse_tangential_law(o.tangential);
-    } catch (const Error&) {
-      throw Error("bench: --tangential must be \"mindlin_noslip\" or \"mindlin_deresiewicz\", got \"" +
-                  o.tangential + "\"");
-    }
-  }
+  if (!o.tangential.empty())  // checked before any work
+    engine.law = parse_tangential_law(o.tangential, "bench: --tangential");
   omp_set_num_threads(o.threads.value_or(1));
   System base = o.sample_path.empty() ? quick_sample(engine) : load_sample(o.sample_path, engine);
   System s = replicate(base, o.replicate);

@@ -11,11 +11,10 @@
 
 namespace qs {
 
-TangentialLaw parse_tangential_law(const std::string& name) {
+TangentialLaw parse_tangential_law(const std::string& name, const std::string& source) {
   if (name == MindlinNoSlip::name) return TangentialLaw::mindlin_noslip;
   if (name == MindlinDeresiewicz::name) return TangentialLaw::mindlin_deresiewicz;
-  throw Error("config: contact.tangential must be \"mindlin_noslip\" or \"mindlin_deresiewicz\", got \"" +
-              name + "\"");
+  throw Error(source + " must be \"mindlin_noslip\" or \"mindlin_deresiewicz\", got \"" + name + "\"");
 }
 
 const char* to_string(TangentialLaw law) {
@@ -112,6 +111,7 @@ struct TouchingBlock {
   double kt[kPairBlock];  // 8 G* a
   Vec3 n(std::size_t q) const { return Vec3(nx[q], ny[q], nz[q]); }
   Vec3 vt(std::size_t q) const { return Vec3(vtx[q], vty[q], vtz[q]); }
+  Vec3 spin_sum(std::size_t q) const { return Vec3(wix[q] + wjx[q], wiy[q] + wjy[q], wiz[q] + wjz[q]); }
 };
 }  // namespace
 
@@ -243,7 +243,7 @@ void System::compute_pair_forces(double history_dt) {
       const Vec3 n = t.n(q);
       if (st.touching) {
         const double t_old = st.tangential_force.norm();
-        const double twist = 0.5 * (p.omega[t.i[q]] + p.omega[t.j[q]]).dot(n) * history_dt;
+        const double twist = 0.5 * t.spin_sum(q).dot(n) * history_dt;
         st.tangential_force -= st.tangential_force.dot(n) * n;
         st.tangential_force += twist * n.cross(st.tangential_force);
         const double t_new = st.tangential_force.norm();

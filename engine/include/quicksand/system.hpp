@@ -16,7 +16,9 @@
 namespace qs {
 
 enum class TangentialLaw { mindlin_noslip, mindlin_deresiewicz };
-TangentialLaw parse_tangential_law(const std::string& name);
+// source names where the name came from, for the error message.
+TangentialLaw parse_tangential_law(const std::string& name,
+                                   const std::string& source = "config: contact.tangential");
 const char* to_string(TangentialLaw law);
 
 class Control;
