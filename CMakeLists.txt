@@ -21,12 +21,14 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_compile_options(-Wall -Wextra -Wpedantic)
 # Bit-reproducibility: no fused multiply-add contraction, no fast-math.
 add_compile_options(-ffp-contract=off)
-# sqrt without the errno call: vectorisable; the results are the same.
-add_compile_options(-fno-math-errno)
+# sqrt without the errno call, and arithmetic that may be computed on lanes
+# whose result a select then drops (the contact laws' branches as SIMD
+# selects): vectorisable; the results are the same.
+add_compile_options(-fno-math-errno -fno-trapping-math)
 if(QUICKSAND_NATIVE)
   add_compile_options(-march=native)
 endif()
-# The pair kernel's normal-force stage is a SIMD loop. AVX2 runs it 4 doubles
+# The pair kernel's stages are SIMD loops. AVX2 runs them 4 doubles
 # wide (SSE2, the x86-64 baseline: 2); without FMA (Eigen would use it on its
 # own, whatever -ffp-contract says) every result is the same bits as the
 # baseline build's. Used when the building machine can run it.

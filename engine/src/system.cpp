@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "quicksand/contact/damping.hpp"
+#include "quicksand/contact/history_block.hpp"
 #include "quicksand/contact/hertz.hpp"
 #include "quicksand/contact/mindlin_deresiewicz.hpp"
 #include "quicksand/contact/mindlin_noslip.hpp"
@@ -93,7 +94,6 @@ void System::compute_forces(double history_dt) {
 // the next: within a stage consecutive contacts are independent and overlap.
 // Every contact still sees exactly the same operations in the same order.
 namespace {
-constexpr std::size_t kPairBlock = 64;
 // What the stages pass on for the touching pairs of a block, as arrays (one
 // entry per touching pair) so that the arithmetic stages run as SIMD loops:
 // the same operations per contact, several contacts per instruction.
@@ -109,9 +109,11 @@ struct TouchingBlock {
   double nx[kPairBlock], ny[kPairBlock], nz[kPairBlock], vtx[kPairBlock], vty[kPairBlock], vtz[kPairBlock];
   double overlap[kPairBlock], m_eff[kPairBlock], n_elastic[kPairBlock], n_total[kPairBlock];
   double kt[kPairBlock];  // 8 G* a
-  Vec3 n(std::size_t q) const { return Vec3(nx[q], ny[q], nz[q]); }
-  Vec3 vt(std::size_t q) const { return Vec3(vtx[q], vty[q], vtz[q]); }
-  Vec3 spin_sum(std::size_t q) const { return Vec3(wix[q] + wjx[q], wiy[q] + wjy[q], wiz[q] + wjz[q]); }
+  // Stages 3-4: the histories (and 1 where the pair touched before).
+  HistoryBlock h;
+  double touched[kPairBlock];
+  // Stage 5: the pair's force on i and n x (tangential force).
+  double fx[kPairBlock], fy[kPairBlock], fz[kPairBlock], mx[kPairBlock], my[kPairBlock], mz[kPairBlock];
 };
 }  // namespace
 
@@ -233,44 +235,81 @@ void System::compute_pair_forces(double history_dt) {
       const double n_total = n_elastic - damping::coefficient(beta, m_eff, kn) * vn;
       t.n_total[q] = n_total > 0.0 ? n_total : 0.0;
     }
+    // The touching pairs' histories, side by side; a contact that has just
+    // closed starts from a fresh record.
+    static const ContactState kFresh{};
+    for (std::size_t q = 0; q < k; ++q) {
+      const ContactState& st = nl.state[t.c[q]];
+      t.touched[q] = st.touching;
+      t.h.load(q, st.touching ? st : kFresh);
+    }
     // Stage 3: rotate the stored spring (and branch axis) into the current
     // contact plane, and turn it with the pair's mean spin about the normal
     // (the twist part of a rigid rotation, as in YADE's ScGeom: without it a
     // pair spinning rigidly about n would see its tangential force fixed in
     // space; the first-order rotation is then rescaled to the old magnitude).
+    // In Eigen's order, as stage 2; then the tangential law's inputs.
+    HistoryBlock& hb = t.h;
+#pragma omp simd
     for (std::size_t q = 0; q < k; ++q) {
-      ContactState& st = nl.state[t.c[q]];
-      const Vec3 n = t.n(q);
-      if (st.touching) {
-        const double t_old = st.tangential_force.norm();
-        const double twist = 0.5 * t.spin_sum(q).dot(n) * history_dt;
-        st.tangential_force -= st.tangential_force.dot(n) * n;
-        st.tangential_force += twist * n.cross(st.tangential_force);
-        const double t_new = st.tangential_force.norm();
-        if (t_new > 0.0) st.tangential_force *= t_old / t_new;
-        st.axis -= st.axis.dot(n) * n;
-        st.axis += twist * n.cross(st.axis);
-        const double e_norm = st.axis.norm();
-        if (e_norm > 0.0) st.axis /= e_norm;
-      } else {
-        st.reset();
-        st.touching = 1;
-      }
+      const double nx = t.nx[q], ny = t.ny[q], nz = t.nz[q];
+      const double sx = t.wix[q] + t.wjx[q], sy = t.wiy[q] + t.wjy[q], sz = t.wiz[q] + t.wjz[q];
+      const double twist = 0.5 * ((sx * nx + sy * ny) + sz * nz) * history_dt;
+      const bool rotate = t.touched[q] != 0.0;
+      const double tx = hb.tx[q], ty = hb.ty[q], tz = hb.tz[q];
+      const double t_old = std::sqrt((tx * tx + ty * ty) + tz * tz);
+      const double t_n = (tx * nx + ty * ny) + tz * nz;
+      const double px = tx - t_n * nx, py = ty - t_n * ny, pz = tz - t_n * nz;
+      const double rx = px + twist * (ny * pz - nz * py), ry = py + twist * (nz * px - nx * pz),
+                   rz = pz + twist * (nx * py - ny * px);
+      const double t_new = std::sqrt((rx * rx + ry * ry) + rz * rz);
+      const double t_scale = t_old / t_new;
+      hb.tx[q] = rotate ? (t_new > 0.0 ? rx * t_scale : rx) : tx;
+      hb.ty[q] = rotate ? (t_new > 0.0 ? ry * t_scale : ry) : ty;
+      hb.tz[q] = rotate ? (t_new > 0.0 ? rz * t_scale : rz) : tz;
+      const double ex = hb.ex[q], ey = hb.ey[q], ez = hb.ez[q];
+      const double e_n = (ex * nx + ey * ny) + ez * nz;
+      const double qx = ex - e_n * nx, qy = ey - e_n * ny, qz = ez - e_n * nz;
+      const double ax = qx + twist * (ny * qz - nz * qy), ay = qy + twist * (nz * qx - nx * qz),
+                   az = qz + twist * (nx * qy - ny * qx);
+      const double e_norm = std::sqrt((ax * ax + ay * ay) + az * az);
+      hb.ex[q] = rotate ? (e_norm > 0.0 ? ax / e_norm : ax) : ex;
+      hb.ey[q] = rotate ? (e_norm > 0.0 ? ay / e_norm : ay) : ey;
+      hb.ez[q] = rotate ? (e_norm > 0.0 ? az / e_norm : az) : ez;
+      hb.dx[q] = t.vtx[q] * history_dt;
+      hb.dy[q] = t.vty[q] * history_dt;
+      hb.dz[q] = t.vtz[q] * history_dt;
+      hb.normal_force[q] = t.n_elastic[q];
+      hb.stiffness[q] = t.kt[q];
     }
     // Stage 4: the tangential law.
-    for (std::size_t q = 0; q < k; ++q)
-      Tangential::update(nl.state[t.c[q]], t.vt(q) * history_dt, t.n_elastic[q], t.kt[q], mu);
+    Tangential::update(hb, k, mu);
     // Stage 5: tangential damping while sticking; the pair's results.
+#pragma omp simd
+    for (std::size_t q = 0; q < k; ++q) {
+      const double nx = t.nx[q], ny = t.ny[q], nz = t.nz[q];
+      const double c_t = damping::coefficient(beta, t.m_eff[q], t.kt[q]);
+      const bool stick = hb.sliding[q] == 0.0;
+      const double fx = stick ? hb.tx[q] + c_t * t.vtx[q] : hb.tx[q];
+      const double fy = stick ? hb.ty[q] + c_t * t.vty[q] : hb.ty[q];
+      const double fz = stick ? hb.tz[q] + c_t * t.vtz[q] : hb.tz[q];
+      const double n_total = t.n_total[q];
+      t.fx[q] = fx - n_total * nx;  // on i
+      t.fy[q] = fy - n_total * ny;
+      t.fz[q] = fz - n_total * nz;
+      t.mx[q] = ny * fz - nz * fy;  // n x f
+      t.my[q] = nz * fx - nx * fz;
+      t.mz[q] = nx * fy - ny * fx;
+    }
     for (std::size_t q = 0; q < k; ++q) {
       const std::uint32_t c = t.c[q];
-      const ContactState& st = nl.state[c];
-      const Vec3 n = t.n(q);
-      Vec3 f = st.tangential_force;
-      if (!st.sliding) f += damping::coefficient(beta, t.m_eff[q], t.kt[q]) * t.vt(q);
-      pair_force[c] = f - t.n_total[q] * n;  // on i
-      pair_normal[c] = n;
+      ContactState& st = nl.state[c];
+      hb.store(q, st);
+      st.touching = 1;
+      pair_force[c] = Vec3(t.fx[q], t.fy[q], t.fz[q]);
+      pair_normal[c] = Vec3(t.nx[q], t.ny[q], t.nz[q]);
       pair_overlap[c] = t.overlap[q];
-      pair_moment[c] = n.cross(f);
+      pair_moment[c] = Vec3(t.mx[q], t.my[q], t.mz[q]);
     }
   }
 }

@@ -269,6 +269,24 @@ TEST(TangentialLaws, CoulombBoundHoldsForRandomHistories) {
   }
 }
 
+// A loaded, sheared contact whose normal force drops to exactly zero (an
+// overlap that rounds to 0): the force is capped to zero and the contact goes
+// on with finite state (the axis was 0/0 = NaN before, and the run's
+// non-finite guard stopped it at the next step).
+TEST(MindlinDeresiewicz, ForceCappedToZeroAtZeroNormalForceStaysFinite) {
+  const ContactSetup k;
+  ContactState c;
+  const double h = k.d_s / 100.0;
+  for (int i = 0; i < 30; ++i) MindlinDeresiewicz::update(c, h * ex, k.N, k.kt, k.mu);
+  ASSERT_GT(c.tangential_force.norm(), 0.1 * k.mu * k.N);
+  MindlinDeresiewicz::update(c, h * ex, 0.0, k.kt, k.mu);
+  EXPECT_EQ(c.tangential_force.norm(), 0.0);
+  EXPECT_TRUE(c.axis.allFinite());
+  for (int i = 0; i < 10; ++i) MindlinDeresiewicz::update(c, h * ex, k.N, k.kt, k.mu);
+  EXPECT_TRUE(c.tangential_force.allFinite());
+  EXPECT_GT(c.tangential_force.dot(ex), 0.0);
+}
+
 TEST(MindlinNoSlip, LinearStiffnessUntilCoulombThenSliding) {
   const ContactSetup k;
   ContactState c;

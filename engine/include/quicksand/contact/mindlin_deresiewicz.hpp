@@ -42,108 +42,158 @@
 // component along the axis drives the branch logic; the component normal to
 // it is loaded with the same current stiffness 8 G* a theta.
 #pragma once
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 
-#include "quicksand/contact/contact_state.hpp"
+#include "quicksand/contact/history_block.hpp"
 
 namespace qs {
 
-// Cube root of x in (0, 1) by Newton's method from a bit-level first guess:
-// libm's cbrt was a tenth of the step time. Four iterations take the guess
-// (within ~5%) to the correctly rounded neighbourhood (relative error < 1e-15).
-inline double cube_root_unit(double x) {
-  if (x < 1e-30) return std::cbrt(x);  // outside the bit guess's range (denormals)
+// Cube root of x in [1e-30, 1) by Newton's method from a bit-level first
+// guess (exponent / 3, with the bias): libm's cbrt was a tenth of the step
+// time. Four iterations take the guess (within ~5%) to the correctly rounded
+// neighbourhood (relative error < 1e-15). The 64-bit division by 3 is done in
+// 32-bit halves (bits = H 2^32 + L; (2^32 - 1) / 3 = 1431655765): the same
+// integer, but SIMD units have no 64-bit division or high multiply.
+inline double cube_root_newton(double x) {
   std::uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
-  bits = bits / 3 + 0x2A9F7893782DA1CEULL;  // exponent / 3, with the bias
+  const std::uint64_t hi = bits >> 32, lo = bits & 0xFFFFFFFFULL;
+  const std::uint64_t q_hi = (hi * 0xAAAAAAABULL) >> 33, r_hi = hi - 3 * q_hi;
+  const std::uint64_t q_lo = (lo * 0xAAAAAAABULL) >> 33, r_lo = lo - 3 * q_lo;
+  const std::uint64_t third = (q_hi << 32) + r_hi * 1431655765ULL + q_lo + (r_hi + r_lo >= 3 ? 1 : 0);
+  bits = third + 0x2A9F7893782DA1CEULL;
   double y;
   std::memcpy(&y, &bits, sizeof y);
   for (int k = 0; k < 4; ++k) y -= (y * y * y - x) / (3.0 * y * y);
   return y;
 }
 
+// Cube root of x in (0, 1].
+inline double cube_root_unit(double x) {
+  if (x < 1e-30) return std::cbrt(x);  // outside the bit guess's range (denormals)
+  return cube_root_newton(x);
+}
+
 struct MindlinDeresiewicz {
   static constexpr const char* name = "mindlin_deresiewicz";
-  enum Mode : std::int8_t { kLoading = 0, kUnloading = 1, kReloading = 2 };
+  static constexpr double kLoading = 0, kUnloading = 1, kReloading = 2;  // HistoryBlock::mode
 
-  static void update(ContactState& c, const Vec3& dtan, double normal_force,
-                     double shear_stiffness, double friction);
+  // The first n contacts of the block, as one SIMD loop: every branch of the
+  // law is a select, and the vector arithmetic is written out in Eigen's
+  // order (dot: (x0 y0 + x1 y1) + x2 y2), so each contact gets the bits of
+  // the single-contact formulation.
+  static void update(HistoryBlock& b, std::size_t n, double friction);
+  static void update(ContactState& c, const Vec3& dtan, double normal_force, double shear_stiffness,
+                     double friction) {
+    update_one<MindlinDeresiewicz>(c, dtan, normal_force, shear_stiffness, friction);
+  }
 };
 
-}  // namespace qs
+namespace md_detail {
+inline double clamp(double v, double lo, double hi) { return v < lo ? lo : (hi < v ? hi : v); }
+inline bool is_zero(double v) { return std::abs(v) <= 1e-12; }  // Eigen's isZero, per component
+}  // namespace md_detail
 
-namespace qs {
+inline void MindlinDeresiewicz::update(HistoryBlock& b, std::size_t n, double friction) {
+  using md_detail::clamp;
+  using md_detail::is_zero;
+#pragma omp simd
+  for (std::size_t q = 0; q < n; ++q) {
+    const double normal_force = b.normal_force[q], kt = b.stiffness[q];
+    const double dN = normal_force - b.n_prev[q];
+    b.n_prev[q] = normal_force;
+    const double mu_n = friction * normal_force;
+    const double mu_dn = friction * dN;
+    const double t_star_kept = clamp(b.t_star[q], -mu_n, mu_n);
+    const double t_2star_kept = clamp(b.t_2star[q], -mu_n, mu_n);
 
-inline void MindlinDeresiewicz::update(ContactState& c, const Vec3& dtan, double normal_force,
-                                       double shear_stiffness, double friction) {
-  const double dN = normal_force - c.normal_force_prev;
-  c.normal_force_prev = normal_force;
-  const double mu_n = friction * normal_force;
-  const double mu_dn = friction * dN;
-  c.t_star = std::clamp(c.t_star, -mu_n, mu_n);
-  c.t_2star = std::clamp(c.t_2star, -mu_n, mu_n);
+    // The first tangential motion sets the branch axis; before any, nothing
+    // but the two clamps above changes.
+    const double dx = b.dx[q], dy = b.dy[q], dz = b.dz[q];
+    const double ex0 = b.ex[q], ey0 = b.ey[q], ez0 = b.ez[q];
+    const bool no_axis = is_zero(ex0) & is_zero(ey0) & is_zero(ez0);  // & and |, not && and ||: no branches
+    const double d = std::sqrt((dx * dx + dy * dy) + dz * dz);
+    const bool unmoved = no_axis & (d == 0.0);
+    const double ex = no_axis ? dx / d : ex0, ey = no_axis ? dy / d : ey0, ez = no_axis ? dz / d : ez0;
 
-  if (c.axis.isZero()) {
-    const double d = dtan.norm();
-    if (d == 0.0) return;  // nothing has moved tangentially yet
-    c.axis = dtan / d;
+    const double tx = b.tx[q], ty = b.ty[q], tz = b.tz[q];
+    const double t_axis = (tx * ex + ty * ey) + tz * ez;
+    const double tpx = tx - t_axis * ex, tpy = ty - t_axis * ey, tpz = tz - t_axis * ez;
+    const double d_axis = (dx * ex + dy * ey) + dz * ez;
+    const double dpx = dx - d_axis * ex, dpy = dy - d_axis * ey, dpz = dz - d_axis * ez;
+
+    // A reversal of the tangential motion starts a new branch. (The branch is
+    // carried as two masks, not a mode value compared again: the compiler
+    // then has no boolean selects to make, which its vectoriser cannot take.)
+    const double mode_old = b.mode[q];
+    const bool was_unloading = mode_old == kUnloading, was_reloading = mode_old == kReloading;
+    const bool unload = (d_axis < 0.0) & !was_unloading;
+    const bool reload = (d_axis > 0.0) & was_unloading;
+    const bool unloading = unload | (was_unloading & !reload);
+    const bool reloading = reload | (was_reloading & !unload);
+    const double t_star = unload ? t_axis : t_star_kept;
+    const double t_2star = reload ? t_axis : t_2star_kept;
+
+    // Tangential change inside the friction cone of the normal change (either
+    // sign, see the header): no new slip, the full-contact stiffness.
+    // Otherwise theta^3 = 1 - num / den of the branch; in (0, 1) it is
+    // 1 - (a double below 1) >= 2^-53, inside cube_root_newton's range (other
+    // lanes get a harmless 0.5 and are not used).
+    const bool in_cone = std::abs(kt * d_axis) < std::abs(mu_dn);
+    const double num = unloading   ? t_star - t_axis + 2.0 * mu_dn
+                       : reloading ? t_axis - t_2star + 2.0 * mu_dn
+                                   : t_axis + mu_dn;
+    const double den = unloading | reloading ? 2.0 * mu_n : mu_n;
+    // theta^3 = 0 for an unloaded contact (mu N = 0).
+    const bool loaded = mu_n > 0.0;
+    const double theta3 = 1.0 - num / den;
+    const bool stuck = loaded & (theta3 >= 1.0), slipping = !loaded | (theta3 <= 0.0);
+    const double root = cube_root_newton(stuck | slipping ? 0.5 : theta3);
+    const double theta = in_cone | stuck ? 1.0 : (slipping ? 0.0 : root);
+
+    const double sign = unloading ? -1.0 : 1.0;
+    const double k = kt * theta;
+    const double t_axis_new = t_axis + k * d_axis + sign * mu_dn * (1.0 - theta);
+    double fx = t_axis_new * ex + tpx + k * dpx;
+    double fy = t_axis_new * ey + tpy + k * dpy;
+    double fz = t_axis_new * ez + tpz + k * dpz;
+
+    // Branches rejoin the virgin curve: reloading past T*, or unloading
+    // through -T* (then loading continues in the opposite direction).
+    const bool past_t_star = reloading & (t_axis_new >= t_star);
+    const bool through = unloading & (t_axis_new <= -t_star);
+    double ax = through ? -ex : ex, ay = through ? -ey : ey, az = through ? -ez : ez;
+
+    const double t = std::sqrt((fx * fx + fy * fy) + fz * fz);
+    const bool sliding = t >= mu_n;
+    const double scale = t > 0.0 ? mu_n / t : 0.0;
+    fx = sliding ? fx * scale : fx;
+    fy = sliding ? fy * scale : fy;
+    fz = sliding ? fz * scale : fz;
+    // Full sliding erases the branch memory.
+    const bool loading = !(unloading | reloading) | past_t_star | through | sliding;
+    const double mode = loading ? kLoading : (unloading ? kUnloading : kReloading);
+    // (A force capped to zero, at N = 0, keeps the axis it had: 0/0 would
+    // make it NaN for the rest of the contact.)
+    const double t_final = std::sqrt((fx * fx + fy * fy) + fz * fz);
+    const bool along_force = loading & (t_final > 0.0);
+    ax = along_force ? fx / t_final : ax;
+    ay = along_force ? fy / t_final : ay;
+    az = along_force ? fz / t_final : az;
+
+    b.t_star[q] = unmoved ? t_star_kept : t_star;
+    b.t_2star[q] = unmoved ? t_2star_kept : t_2star;
+    b.tx[q] = unmoved ? tx : fx;
+    b.ty[q] = unmoved ? ty : fy;
+    b.tz[q] = unmoved ? tz : fz;
+    b.ex[q] = unmoved ? ex0 : ax;
+    b.ey[q] = unmoved ? ey0 : ay;
+    b.ez[q] = unmoved ? ez0 : az;
+    b.mode[q] = unmoved ? mode_old : mode;
+    b.sliding[q] = unmoved ? b.sliding[q] : (sliding ? 1.0 : 0.0);
   }
-  const Vec3& e = c.axis;
-  const double t_axis = c.tangential_force.dot(e);
-  const Vec3 t_perp = c.tangential_force - t_axis * e;
-  const double d_axis = dtan.dot(e);
-  const Vec3 d_perp = dtan - d_axis * e;
-
-  // A reversal of the tangential motion starts a new branch.
-  if (c.mode == kLoading && d_axis < 0.0) {
-    c.mode = kUnloading;
-    c.t_star = t_axis;
-  } else if (c.mode == kUnloading && d_axis > 0.0) {
-    c.mode = kReloading;
-    c.t_2star = t_axis;
-  } else if (c.mode == kReloading && d_axis < 0.0) {
-    c.mode = kUnloading;
-    c.t_star = t_axis;
-  }
-
-  // Tangential change inside the friction cone of the normal change (either
-  // sign, see the header): no new slip, the full-contact stiffness.
-  double theta = 1.0;
-  if (!(std::abs(shear_stiffness * d_axis) < std::abs(mu_dn))) {
-    double theta3 = 0.0;
-    if (mu_n > 0.0) {
-      switch (c.mode) {
-        case kLoading: theta3 = 1.0 - (t_axis + mu_dn) / mu_n; break;
-        case kUnloading: theta3 = 1.0 - (c.t_star - t_axis + 2.0 * mu_dn) / (2.0 * mu_n); break;
-        default: theta3 = 1.0 - (t_axis - c.t_2star + 2.0 * mu_dn) / (2.0 * mu_n); break;
-      }
-    }
-    theta = theta3 >= 1.0 ? 1.0 : (theta3 <= 0.0 ? 0.0 : cube_root_unit(theta3));
-  }
-
-  const double sign = (c.mode == kUnloading) ? -1.0 : 1.0;
-  const double k = shear_stiffness * theta;
-  const double t_axis_new = t_axis + k * d_axis + sign * mu_dn * (1.0 - theta);
-  c.tangential_force = t_axis_new * e + t_perp + k * d_perp;
-
-  // Branches rejoin the virgin curve: reloading past T*, or unloading through -T*
-  // (then loading continues in the opposite direction).
-  if (c.mode == kReloading && t_axis_new >= c.t_star) c.mode = kLoading;
-  if (c.mode == kUnloading && t_axis_new <= -c.t_star) {
-    c.mode = kLoading;
-    c.axis = -c.axis;
-  }
-
-  const double t = c.tangential_force.norm();
-  c.sliding = t >= mu_n;
-  if (c.sliding) {
-    c.tangential_force *= (t > 0.0 ? mu_n / t : 0.0);
-    c.mode = kLoading;  // full sliding erases the branch memory
-  }
-  if (c.mode == kLoading && t > 0.0) c.axis = c.tangential_force / c.tangential_force.norm();
 }
 
 }  // namespace qs
