@@ -80,7 +80,7 @@ struct MindlinDeresiewicz {
   static constexpr const char* name = "mindlin_deresiewicz";
   static constexpr double kLoading = 0, kUnloading = 1, kReloading = 2;  // HistoryBlock::mode
 
-  // The first n contacts of the block, as one SIMD loop: every branch of the
+  // The first n contacts of the block, as SIMD loops: every branch of the
   // law is a select, and the vector arithmetic is written out in Eigen's
   // order (dot: (x0 y0 + x1 y1) + x2 y2), so each contact gets the bits of
   // the single-contact formulation.
@@ -96,9 +96,20 @@ inline double clamp(double v, double lo, double hi) { return v < lo ? lo : (hi <
 inline bool is_zero(double v) { return std::abs(v) <= 1e-12; }  // Eigen's isZero, per component
 }  // namespace md_detail
 
+// Three loops: the branch logic up to theta^3, the cube roots, the rest. One
+// loop would make each group of lanes one long chain of dependent divisions
+// and square roots (more than the CPU can overlap with the next group); the
+// cube roots' Newton steps alone, lane after lane, do overlap.
 inline void MindlinDeresiewicz::update(HistoryBlock& b, std::size_t n, double friction) {
   using md_detail::clamp;
   using md_detail::is_zero;
+  // What the first loop passes on: the force and displacement along the axis
+  // and in the plane normal to it, the branch (0 loading, 1 unloading, 2
+  // reloading, after the reversal test), theta when it is fixed (1: no new
+  // slip, 0: full slip; -1: the cube root), and contacts that have not moved.
+  double t_axis_[kPairBlock], tpx_[kPairBlock], tpy_[kPairBlock], tpz_[kPairBlock];
+  double d_axis_[kPairBlock], dpx_[kPairBlock], dpy_[kPairBlock], dpz_[kPairBlock];
+  double mu_dn_[kPairBlock], branch_[kPairBlock], theta_fixed_[kPairBlock], root_[kPairBlock], unmoved_[kPairBlock];
 #pragma omp simd
   for (std::size_t q = 0; q < n; ++q) {
     const double normal_force = b.normal_force[q], kt = b.stiffness[q];
@@ -120,9 +131,7 @@ inline void MindlinDeresiewicz::update(HistoryBlock& b, std::size_t n, double fr
 
     const double tx = b.tx[q], ty = b.ty[q], tz = b.tz[q];
     const double t_axis = (tx * ex + ty * ey) + tz * ez;
-    const double tpx = tx - t_axis * ex, tpy = ty - t_axis * ey, tpz = tz - t_axis * ez;
     const double d_axis = (dx * ex + dy * ey) + dz * ez;
-    const double dpx = dx - d_axis * ex, dpy = dy - d_axis * ey, dpz = dz - d_axis * ez;
 
     // A reversal of the tangential motion starts a new branch. (The branch is
     // carried as two masks, not a mode value compared again: the compiler
@@ -150,18 +159,46 @@ inline void MindlinDeresiewicz::update(HistoryBlock& b, std::size_t n, double fr
     const bool loaded = mu_n > 0.0;
     const double theta3 = 1.0 - num / den;
     const bool stuck = loaded & (theta3 >= 1.0), slipping = !loaded | (theta3 <= 0.0);
-    const double root = cube_root_newton(stuck | slipping ? 0.5 : theta3);
-    const double theta = in_cone | stuck ? 1.0 : (slipping ? 0.0 : root);
+
+    b.t_star[q] = unmoved ? t_star_kept : t_star;
+    b.t_2star[q] = unmoved ? t_2star_kept : t_2star;
+    b.ex[q] = unmoved ? ex0 : ex;
+    b.ey[q] = unmoved ? ey0 : ey;
+    b.ez[q] = unmoved ? ez0 : ez;
+    t_axis_[q] = t_axis;
+    tpx_[q] = tx - t_axis * ex;
+    tpy_[q] = ty - t_axis * ey;
+    tpz_[q] = tz - t_axis * ez;
+    d_axis_[q] = d_axis;
+    dpx_[q] = dx - d_axis * ex;
+    dpy_[q] = dy - d_axis * ey;
+    dpz_[q] = dz - d_axis * ez;
+    mu_dn_[q] = mu_dn;
+    branch_[q] = unloading ? kUnloading : (reloading ? kReloading : kLoading);
+    theta_fixed_[q] = in_cone | stuck ? 1.0 : (slipping ? 0.0 : -1.0);
+    root_[q] = stuck | slipping ? 0.5 : theta3;
+    unmoved_[q] = unmoved ? 1.0 : 0.0;
+  }
+#pragma omp simd
+  for (std::size_t q = 0; q < n; ++q) root_[q] = cube_root_newton(root_[q]);
+#pragma omp simd
+  for (std::size_t q = 0; q < n; ++q) {
+    const double mu_n = friction * b.normal_force[q], mu_dn = mu_dn_[q];
+    const double ex = b.ex[q], ey = b.ey[q], ez = b.ez[q];
+    const double t_axis = t_axis_[q], d_axis = d_axis_[q];
+    const bool unloading = branch_[q] == kUnloading, reloading = branch_[q] == kReloading;
+    const double theta = theta_fixed_[q] < 0.0 ? root_[q] : theta_fixed_[q];
 
     const double sign = unloading ? -1.0 : 1.0;
-    const double k = kt * theta;
+    const double k = b.stiffness[q] * theta;
     const double t_axis_new = t_axis + k * d_axis + sign * mu_dn * (1.0 - theta);
-    double fx = t_axis_new * ex + tpx + k * dpx;
-    double fy = t_axis_new * ey + tpy + k * dpy;
-    double fz = t_axis_new * ez + tpz + k * dpz;
+    double fx = t_axis_new * ex + tpx_[q] + k * dpx_[q];
+    double fy = t_axis_new * ey + tpy_[q] + k * dpy_[q];
+    double fz = t_axis_new * ez + tpz_[q] + k * dpz_[q];
 
     // Branches rejoin the virgin curve: reloading past T*, or unloading
     // through -T* (then loading continues in the opposite direction).
+    const double t_star = b.t_star[q];
     const bool past_t_star = reloading & (t_axis_new >= t_star);
     const bool through = unloading & (t_axis_new <= -t_star);
     double ax = through ? -ex : ex, ay = through ? -ey : ey, az = through ? -ez : ez;
@@ -183,15 +220,14 @@ inline void MindlinDeresiewicz::update(HistoryBlock& b, std::size_t n, double fr
     ay = along_force ? fy / t_final : ay;
     az = along_force ? fz / t_final : az;
 
-    b.t_star[q] = unmoved ? t_star_kept : t_star;
-    b.t_2star[q] = unmoved ? t_2star_kept : t_2star;
-    b.tx[q] = unmoved ? tx : fx;
-    b.ty[q] = unmoved ? ty : fy;
-    b.tz[q] = unmoved ? tz : fz;
-    b.ex[q] = unmoved ? ex0 : ax;
-    b.ey[q] = unmoved ? ey0 : ay;
-    b.ez[q] = unmoved ? ez0 : az;
-    b.mode[q] = unmoved ? mode_old : mode;
+    const bool unmoved = unmoved_[q] != 0.0;
+    b.tx[q] = unmoved ? b.tx[q] : fx;
+    b.ty[q] = unmoved ? b.ty[q] : fy;
+    b.tz[q] = unmoved ? b.tz[q] : fz;
+    b.ex[q] = unmoved ? ex : ax;
+    b.ey[q] = unmoved ? ey : ay;
+    b.ez[q] = unmoved ? ez : az;
+    b.mode[q] = unmoved ? b.mode[q] : mode;
     b.sliding[q] = unmoved ? b.sliding[q] : (sliding ? 1.0 : 0.0);
   }
 }
