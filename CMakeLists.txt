@@ -49,6 +49,27 @@ if(QUICKSAND_AVX2 AND NOT QUICKSAND_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x
     add_compile_options(-mavx2 -mno-fma)
   endif()
 endif()
+# On top of AVX2, the SIMD kernels alone may use AVX-512 (8 doubles wide;
+# quicksand/simd_target.hpp says why only they): the same bits again.
+option(QUICKSAND_AVX512 "Run the SIMD kernels with AVX-512 when the build machine supports it" ON)
+if(QUICKSAND_AVX512 AND QUICKSAND_HAVE_AVX2)
+  set(CMAKE_REQUIRED_FLAGS "-mavx512f -mavx512vl -mavx512dq -mavx512bw -mavx512cd -mno-fma")
+  check_cxx_source_runs("
+    #include <immintrin.h>
+    int main() {
+      if (!__builtin_cpu_supports(\"avx512f\") || !__builtin_cpu_supports(\"avx512vl\") ||
+          !__builtin_cpu_supports(\"avx512dq\") || !__builtin_cpu_supports(\"avx512bw\") ||
+          !__builtin_cpu_supports(\"avx512cd\"))
+        return 1;
+      volatile double x = 2.0;
+      __m512d v = _mm512_sqrt_pd(_mm512_set1_pd(x));
+      return _mm512_cvtsd_f64(v) > 1.0 ? 0 : 1;
+    }" QUICKSAND_HAVE_AVX512)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(QUICKSAND_HAVE_AVX512)
+    add_compile_definitions(QUICKSAND_SIMD_AVX512)
+  endif()
+endif()
 
 if(QUICKSAND_FUZZ)
   # Everything (engine library, dem) is built with the sanitizers and with

@@ -9,6 +9,7 @@
 #include "quicksand/contact/mindlin_deresiewicz.hpp"
 #include "quicksand/contact/mindlin_noslip.hpp"
 #include "quicksand/control/control.hpp"
+#include "quicksand/simd_target.hpp"
 
 namespace qs {
 
@@ -117,6 +118,7 @@ struct TouchingBlock {
 };
 }  // namespace
 
+QUICKSAND_SIMD_BEGIN
 template <class Tangential>
 void System::compute_pair_forces(double history_dt) {
   const Particles& p = particles;
@@ -313,6 +315,8 @@ void System::compute_pair_forces(double history_dt) {
     }
   }
 }
+
+QUICKSAND_SIMD_END
 
 void System::gather_forces() {
   Particles& p = particles;

@@ -47,6 +47,7 @@
 #include <cstring>
 
 #include "quicksand/contact/history_block.hpp"
+#include "quicksand/simd_target.hpp"
 
 namespace qs {
 
@@ -91,6 +92,7 @@ struct MindlinDeresiewicz {
   }
 };
 
+QUICKSAND_SIMD_BEGIN
 namespace md_detail {
 inline double clamp(double v, double lo, double hi) { return v < lo ? lo : (hi < v ? hi : v); }
 inline bool is_zero(double v) { return std::abs(v) <= 1e-12; }  // Eigen's isZero, per component
@@ -232,4 +234,5 @@ inline void MindlinDeresiewicz::update(HistoryBlock& b, std::size_t n, double fr
   }
 }
 
+QUICKSAND_SIMD_END
 }  // namespace qs

@@ -6,9 +6,11 @@
 #include <cmath>
 
 #include "quicksand/contact/history_block.hpp"
+#include "quicksand/simd_target.hpp"
 
 namespace qs {
 
+QUICKSAND_SIMD_BEGIN
 struct MindlinNoSlip {
   static constexpr const char* name = "mindlin_noslip";
   // The first n contacts of the block (stiffness = 8 G* a; normal_force =
@@ -36,4 +38,5 @@ struct MindlinNoSlip {
   }
 };
 
+QUICKSAND_SIMD_END
 }  // namespace qs

@@ -1,0 +1,17 @@
+// The SIMD kernels (the contact pipeline's stages, the tangential laws) may
+// use AVX-512 while everything else, Eigen included, is built for AVX2:
+// Eigen enables FMA whenever it sees AVX-512, and FMA would change the bits.
+// AVX-512 itself only runs the same IEEE operations on more lanes, so the
+// results are the same bits as the baseline build's. QUICKSAND_SIMD_AVX512
+// is defined by the build when the building machine runs AVX-512.
+#pragma once
+
+#if defined(QUICKSAND_SIMD_AVX512)
+#define QUICKSAND_SIMD_BEGIN \
+  _Pragma("GCC push_options") \
+      _Pragma("GCC target(\"avx512f,avx512vl,avx512dq,avx512bw,avx512cd,prefer-vector-width=512\")")
+#define QUICKSAND_SIMD_END _Pragma("GCC pop_options")
+#else
+#define QUICKSAND_SIMD_BEGIN
+#define QUICKSAND_SIMD_END
+#endif
