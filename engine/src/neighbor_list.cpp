@@ -95,10 +95,12 @@ void NeighborList::build(Particles& p, const Cell& cell) {
   std::vector<std::uint32_t> new_first, new_second;
   std::vector<Vec3i> new_shift;
   std::vector<ContactState> new_state;
+  std::vector<std::uint8_t> new_touching;
   new_first.reserve(first.size() + n);
   new_second.reserve(first.size() + n);
   new_shift.reserve(first.size() + n);
   new_state.reserve(first.size() + n);
+  new_touching.reserve(first.size() + n);
   std::vector<Key> found;
   std::vector<std::size_t> stencil;
   for (std::size_t i = 0; i < n; ++i) {
@@ -129,33 +131,40 @@ void NeighborList::build(Particles& p, const Cell& cell) {
     std::sort(found.begin(), found.end());
     for (const Key& key : found) {
       ContactState st;
+      std::uint8_t was_touching = 0;
       for (std::uint32_t m = old_offset[i]; m < old_offset[i + 1]; ++m)
         if (old_key[m] == key) {
           st = state[m];
+          was_touching = touching[m];
           break;
         }
       new_first.push_back(static_cast<std::uint32_t>(i));
       new_second.push_back(key.j);
       new_shift.push_back(key.k);
       new_state.push_back(st);
+      new_touching.push_back(was_touching);
     }
   }
   first.swap(new_first);
   second.swap(new_second);
   shift.swap(new_shift);
   state.swap(new_state);
+  touching.swap(new_touching);
   index_members(n);
   set_reference(p.s, h);
   ++builds;
+  ++layout;
 }
 
 void NeighborList::restore(const Particles& p, const Cell& cell, std::vector<std::uint32_t> i,
                            std::vector<std::uint32_t> j, std::vector<Vec3i> k,
-                           std::vector<ContactState> states) {
+                           std::vector<ContactState> states, std::vector<std::uint8_t> touching_now) {
   first = std::move(i);
   second = std::move(j);
   shift = std::move(k);
   state = std::move(states);
+  touching = std::move(touching_now);
+  ++layout;
   max_radius_ = p.size() ? p.max_radius() : 0.0;
   index_members(p.size());
   set_reference(p.s, cell.h());

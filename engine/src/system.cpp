@@ -73,11 +73,16 @@ void System::advance(Control& control) {
 }
 
 void System::compute_forces(double history_dt) {
-  const std::size_t m = neighbors.size();
-  pair_force.resize(m);
-  pair_normal.resize(m);
-  pair_overlap.resize(m);
-  pair_moment.resize(m);
+  // The per-pair results of pairs that are apart stay zero from step to
+  // step; they are set to zero once for every new numbering of the pairs.
+  if (pair_layout_ != neighbors.layout || pair_force.size() != neighbors.size()) {
+    const std::size_t m = neighbors.size();
+    pair_force.assign(m, Vec3::Zero());
+    pair_normal.assign(m, Vec3::Zero());
+    pair_overlap.assign(m, 0.0);
+    pair_moment.assign(m, Vec3::Zero());
+    pair_layout_ = neighbors.layout;
+  }
   if (law == TangentialLaw::mindlin_noslip)
     compute_pair_forces<MindlinNoSlip>(history_dt);
   else
@@ -164,11 +169,13 @@ void System::compute_pair_forces(double history_dt) {
       k += touching;
       k_apart += !touching;
     }
-    // Pairs apart: no force, and a contact that just opened forgets its history.
+    // Pairs apart: no force, and a contact that just opened forgets its
+    // history (the results of pairs that were apart already are zero).
     for (std::size_t q = 0; q < k_apart; ++q) {
       const std::uint32_t c = apart[q];
-      ContactState& st = nl.state[c];
-      if (st.touching) st.reset();
+      if (!nl.touching[c]) continue;
+      nl.touching[c] = 0;
+      nl.state[c].reset();
       pair_force[c].setZero();
       pair_moment[c].setZero();
       pair_overlap[c] = 0.0;
@@ -241,9 +248,9 @@ void System::compute_pair_forces(double history_dt) {
     // closed starts from a fresh record.
     static const ContactState kFresh{};
     for (std::size_t q = 0; q < k; ++q) {
-      const ContactState& st = nl.state[t.c[q]];
-      t.touched[q] = st.touching;
-      t.h.load(q, st.touching ? st : kFresh);
+      const std::uint32_t c = t.c[q];
+      t.touched[q] = nl.touching[c];
+      t.h.load(q, nl.touching[c] ? nl.state[c] : kFresh);
     }
     // Stage 3: rotate the stored spring (and branch axis) into the current
     // contact plane, and turn it with the pair's mean spin about the normal
@@ -307,7 +314,7 @@ void System::compute_pair_forces(double history_dt) {
       const std::uint32_t c = t.c[q];
       ContactState& st = nl.state[c];
       hb.store(q, st);
-      st.touching = 1;
+      nl.touching[c] = 1;
       pair_force[c] = Vec3(t.fx[q], t.fy[q], t.fz[q]);
       pair_normal[c] = Vec3(t.nx[q], t.ny[q], t.nz[q]);
       pair_overlap[c] = t.overlap[q];

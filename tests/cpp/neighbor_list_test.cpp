@@ -158,7 +158,7 @@ TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
   EXPECT_EQ(after.tangential_force, before.tangential_force);
   EXPECT_EQ(after.axis, before.axis);
   EXPECT_EQ(after.mode, before.mode);
-  EXPECT_EQ(after.touching, 1);
+  EXPECT_EQ(s.neighbors.touching[c], 1);
   s.compute_forces(0.0);
   EXPECT_LT((s.pair_force[c] - F_before).norm(), 1e-9 * F_before.norm());
 }

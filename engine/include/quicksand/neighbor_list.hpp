@@ -20,6 +20,7 @@ class NeighborList {
   std::vector<std::uint32_t> first, second;
   std::vector<Vec3i> shift;
   std::vector<ContactState> state;
+  std::vector<std::uint8_t> touching;  // 1 if the pair touched at the last force computation
 
   // For every particle, the pairs it belongs to in ascending pair order.
   // Entry = 2 * pair + (1 if the particle is `second`).
@@ -27,6 +28,9 @@ class NeighborList {
 
   double skin = 0.0;
   std::uint64_t builds = 0;
+  // Changes whenever the pairs are renumbered (build, restore): per-pair
+  // arrays kept elsewhere are stale then.
+  std::uint64_t layout = 0;
 
   std::size_t size() const { return first.size(); }
 
@@ -38,7 +42,7 @@ class NeighborList {
   // build reference is the current state, so no rebuild is due immediately.
   void restore(const Particles& p, const Cell& cell, std::vector<std::uint32_t> i,
                std::vector<std::uint32_t> j, std::vector<Vec3i> k,
-               std::vector<ContactState> states);
+               std::vector<ContactState> states, std::vector<std::uint8_t> touching_now);
 
   const std::vector<Vec3>& reference_positions() const { return s_build_; }
   const Mat3& reference_h() const { return h_build_; }

@@ -59,6 +59,7 @@ class System {
   void compute_pair_forces(double history_dt);
   void gather_forces();
   void kick(double half_dt);
+  std::uint64_t pair_layout_ = ~std::uint64_t{0};  // neighbors.layout the pair arrays belong to
 };
 
 }  // namespace qs

@@ -56,7 +56,7 @@ void write_state(hid_t group, const System& s, const std::string& config_text) {
       for (int a = 0; a < 3; ++a) shift[3 * c + a] = nl.shift[c][a];
       mode[c] = nl.state[c].mode;
       sliding[c] = nl.state[c].sliding;
-      touching[c] = nl.state[c].touching;
+      touching[c] = static_cast<std::int8_t>(nl.touching[c]);
     }
     h5::write_int64s(g, "pairs", pairs.data(), {m, 2});
     h5::write_int64s(g, "shift", shift.data(), {m, 3});
@@ -197,6 +197,7 @@ bool read_state(hid_t group, System& s) {
   std::vector<std::uint32_t> first(m), second(m);
   std::vector<Vec3i> k(m);
   std::vector<ContactState> st(m);
+  std::vector<std::uint8_t> touching_now(m);
   for (std::size_t c = 0; c < m; ++c) {
     first[c] = static_cast<std::uint32_t>(pairs[2 * c]);
     second[c] = static_cast<std::uint32_t>(pairs[2 * c + 1]);
@@ -209,10 +210,11 @@ bool read_state(hid_t group, System& s) {
     st[c].normal_force_prev = nprev[c];
     st[c].mode = mode[c];
     st[c].sliding = sliding[c] != 0;
-    st[c].touching = touching[c] != 0;
+    touching_now[c] = touching[c] != 0;
   }
   NeighborList& nl = s.neighbors;
-  nl.restore(p, s.cell, std::move(first), std::move(second), std::move(k), std::move(st));
+  nl.restore(p, s.cell, std::move(first), std::move(second), std::move(k), std::move(st),
+             std::move(touching_now));
   h5::Handle g = h5::open_group(group, "contacts");
   if (h5::has_attr(g, "skin")) {
     nl.skin = h5::read_attr_double(g, "skin");

@@ -7,6 +7,9 @@
 //   normal_force_prev: elastic normal force of the previous step (for dN)
 //   mode             : 0 loading, 1 unloading, 2 reloading
 //   sliding          : 1 while the elastic force sits on the Coulomb limit
+// Whether the pair touched at the last force computation is kept beside the
+// records (NeighborList::touching): the step reads it for every pair, the
+// record only for the pairs that touch.
 #pragma once
 #include <cstdint>
 
@@ -22,7 +25,6 @@ struct ContactState {
   double normal_force_prev = 0.0;
   std::int8_t mode = 0;
   std::int8_t sliding = 0;
-  std::int8_t touching = 0;
 
   void reset() { *this = ContactState{}; }
 };
