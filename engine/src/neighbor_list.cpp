@@ -192,6 +192,9 @@ bool NeighborList::needs_rebuild(const Particles& p, const Cell& cell) const {
   // affine stretch of the cell since the build (|F - I| times the distance).
   const Mat3& h = cell.h();
   double max_disp2 = 0.0;
+  // Parallel as the drift that moved them (the same static split): each
+  // thread reads the positions it has just written, none crosses cores.
+#pragma omp parallel for schedule(static) reduction(max : max_disp2)
   for (std::size_t i = 0; i < p.size(); ++i)
     max_disp2 = std::max(max_disp2, (h * (p.s[i] - s_build_[i])).squaredNorm());
   const Mat3 stretch = h * h_build_inverse_ - Mat3::Identity();
