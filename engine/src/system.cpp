@@ -100,6 +100,8 @@ void System::compute_forces(double history_dt) {
 // the next: within a stage consecutive contacts are independent and overlap.
 // Every contact still sees exactly the same operations in the same order.
 namespace {
+constexpr std::size_t kPrefetchPairs = 24;     // how far ahead (~6 particles' pairs)
+constexpr std::size_t kPrefetchAbove = 65536;  // particles (~13 MB of particle data, beyond L3)
 // What the stages pass on for the touching pairs of a block, as arrays (one
 // entry per touching pair) so that the arithmetic stages run as SIMD loops:
 // the same operations per contact, several contacts per instruction.
@@ -143,6 +145,11 @@ void System::compute_pair_forces(double history_dt) {
   // diagonal L (UTC, UPS) does not.
   const double l00 = L(0, 0), l01 = L(0, 1), l02 = L(0, 2), l10 = L(1, 0), l11 = L(1, 1), l12 = L(1, 2),
                l20 = L(2, 0), l21 = L(2, 1), l22 = L(2, 2);
+  // A large sample's particles are not in cache, and the second particle of
+  // a pair is a scattered load: fetch it a few pairs ahead. (A sample that
+  // fits in cache runs 4-5 % slower with the extra instructions: 3 600 and
+  // 28 800 spheres did, 230 400 ran 7.5 % and 1 843 200 11 % faster.)
+  const bool prefetch = p.size() > kPrefetchAbove;
 #pragma omp parallel for schedule(static)
   for (std::size_t b = 0; b < blocks; ++b) {
     TouchingBlock t;
@@ -154,6 +161,14 @@ void System::compute_pair_forces(double history_dt) {
     // branch per pair cost more than the rest of this stage.
     for (std::size_t c = b * kPairBlock; c < c_end; ++c) {
       const std::uint32_t i = nl.first[c], j = nl.second[c];
+      if (prefetch && c + kPrefetchPairs < m) {
+        const std::uint32_t ahead = nl.second[c + kPrefetchPairs];
+        __builtin_prefetch(&p.s[ahead]);
+        __builtin_prefetch(&p.radius[ahead]);
+        __builtin_prefetch(&p.u[ahead]);
+        __builtin_prefetch(&p.omega[ahead]);
+        __builtin_prefetch(&p.mass[ahead]);
+      }
       const Vec3 d = h * (p.s[j] + nl.shift[c].cast<double>() - p.s[i]);
       const double rsum = p.radius[i] + p.radius[j];
       const double dist2 = d.squaredNorm();
