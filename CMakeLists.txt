@@ -28,23 +28,28 @@ add_compile_options(-fno-math-errno -fno-trapping-math)
 if(QUICKSAND_NATIVE)
   add_compile_options(-march=native)
 endif()
+# var: a program built with `flags` runs here, on a CPU with every feature
+# named after them (as __builtin_cpu_supports spells them).
+include(CheckCXXSourceRuns)
+function(quicksand_check_cpu var flags)
+  set(checks "")
+  foreach(feature IN LISTS ARGN)
+    string(APPEND checks "if (!__builtin_cpu_supports(\"${feature}\")) return 1;\n")
+  endforeach()
+  set(CMAKE_REQUIRED_FLAGS "${flags}")
+  check_cxx_source_runs("int main() {\n__builtin_cpu_init();\n${checks}return 0;\n}" ${var})
+endfunction()
 # The pair kernel's stages are SIMD loops. AVX2 runs them 4 doubles
 # wide (SSE2, the x86-64 baseline: 2); without FMA (Eigen would use it on its
 # own, whatever -ffp-contract says) every result is the same bits as the
 # baseline build's. Used when the building machine can run it.
 option(QUICKSAND_AVX2 "Use AVX2 (without FMA) when the build machine supports it" ON)
-if(QUICKSAND_AVX2 AND NOT QUICKSAND_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  include(CheckCXXSourceRuns)
-  set(CMAKE_REQUIRED_FLAGS "-mavx2 -mno-fma")
-  check_cxx_source_runs("
-    #include <immintrin.h>
-    int main() {
-      if (!__builtin_cpu_supports(\"avx2\")) return 1;
-      volatile double x = 2.0;
-      __m256d v = _mm256_sqrt_pd(_mm256_set1_pd(x));
-      return _mm256_cvtsd_f64(v) > 1.0 ? 0 : 1;
-    }" QUICKSAND_HAVE_AVX2)
-  unset(CMAKE_REQUIRED_FLAGS)
+set(quicksand_simd_x86 FALSE)
+if(NOT QUICKSAND_NATIVE AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(quicksand_simd_x86 TRUE)
+endif()
+if(QUICKSAND_AVX2 AND quicksand_simd_x86)
+  quicksand_check_cpu(QUICKSAND_HAVE_AVX2 "-mavx2 -mno-fma" avx2)
   if(QUICKSAND_HAVE_AVX2)
     add_compile_options(-mavx2 -mno-fma)
   endif()
@@ -52,20 +57,9 @@ endif()
 # On top of AVX2, the SIMD kernels alone may use AVX-512 (8 doubles wide;
 # quicksand/simd_target.hpp says why only they): the same bits again.
 option(QUICKSAND_AVX512 "Run the SIMD kernels with AVX-512 when the build machine supports it" ON)
-if(QUICKSAND_AVX512 AND QUICKSAND_HAVE_AVX2)
-  set(CMAKE_REQUIRED_FLAGS "-mavx512f -mavx512vl -mavx512dq -mavx512bw -mavx512cd -mno-fma")
-  check_cxx_source_runs("
-    #include <immintrin.h>
-    int main() {
-      if (!__builtin_cpu_supports(\"avx512f\") || !__builtin_cpu_supports(\"avx512vl\") ||
-          !__builtin_cpu_supports(\"avx512dq\") || !__builtin_cpu_supports(\"avx512bw\") ||
-          !__builtin_cpu_supports(\"avx512cd\"))
-        return 1;
-      volatile double x = 2.0;
-      __m512d v = _mm512_sqrt_pd(_mm512_set1_pd(x));
-      return _mm512_cvtsd_f64(v) > 1.0 ? 0 : 1;
-    }" QUICKSAND_HAVE_AVX512)
-  unset(CMAKE_REQUIRED_FLAGS)
+if(QUICKSAND_AVX512 AND QUICKSAND_AVX2 AND quicksand_simd_x86 AND QUICKSAND_HAVE_AVX2)
+  quicksand_check_cpu(QUICKSAND_HAVE_AVX512 "-mavx512f -mavx512vl -mavx512dq -mavx512bw -mavx512cd -mno-fma"
+                      avx512f avx512vl avx512dq avx512bw avx512cd)
   if(QUICKSAND_HAVE_AVX512)
     add_compile_definitions(QUICKSAND_SIMD_AVX512)
   endif()
