@@ -122,6 +122,53 @@ TEST(NeighborList, HistoryCarriedOverRebuildsGivesTheSameTrajectory) {
   }
 }
 
+// A contact that opens: its results go to zero and its history is reset,
+// and they stay so while the pair is apart, also across a rebuild that
+// renumbers the pairs (the step writes the results of touching pairs only).
+TEST(NeighborList, OpenedContactHasZeroResultsAndAFreshHistory) {
+  const Material mat = glass(0.5, 0.0, 5e12);
+  const double r = 0.15e-3, side = 12 * r, ov = 1e-3 * r;
+  System s = make_system(mat, TangentialLaw::mindlin_deresiewicz, {r, r, r},
+                         {Vec3(0.5 * side - r + 0.5 * ov, 0.5 * side, 0.5 * side),
+                          Vec3(0.5 * side + r - 0.5 * ov, 0.5 * side, 0.5 * side),
+                          Vec3(0.2 * side, 0.2 * side, 0.2 * side)},
+                         side * Mat3::Identity(), 0.1 * rayleigh(mat, r), 0.2 * r);
+  s.initialize();
+  const Vec3 v = Vec3(0, 1, 0) * (0.2 * ov / (100 * s.dt));
+  for (int k = 0; k < 100; ++k) {  // load tangentially
+    s.particles.u[1] = v;
+    s.particles.s[1] += s.dt * s.cell.h_inverse() * v;
+    s.compute_forces(s.dt);
+  }
+  long c = find_pair(s, 0, 1);
+  ASSERT_GE(c, 0);
+  ASSERT_GT(s.pair_force[c].norm(), 0.0);
+  ASSERT_GT(s.neighbors.state[c].tangential_force.norm(), 0.0);
+  ASSERT_EQ(s.neighbors.touching[c], 1);
+  // Open the contact by 0.05 r (still within the skin: same list).
+  s.particles.u[1].setZero();
+  s.particles.s[1] += s.cell.h_inverse() * Vec3(ov + 0.05 * r, 0, 0);
+  const std::uint64_t layout = s.neighbors.layout;
+  for (int k = 0; k < 3; ++k) {
+    s.compute_forces(s.dt);
+    ASSERT_EQ(s.neighbors.layout, layout);
+    EXPECT_EQ(s.neighbors.touching[c], 0);
+    EXPECT_EQ(s.pair_force[c], Vec3::Zero());
+    EXPECT_EQ(s.pair_moment[c], Vec3::Zero());
+    EXPECT_EQ(s.pair_overlap[c], 0.0);
+    EXPECT_EQ(s.neighbors.state[c].tangential_force, Vec3::Zero());
+  }
+  // A rebuild renumbers the pairs; every pair is still apart, all results zero.
+  s.neighbors.build(s.particles, s.cell);
+  ASSERT_NE(s.neighbors.layout, layout);
+  s.compute_forces(s.dt);
+  for (std::size_t p = 0; p < s.neighbors.size(); ++p) {
+    EXPECT_EQ(s.pair_force[p], Vec3::Zero()) << "pair " << p;
+    EXPECT_EQ(s.neighbors.touching[p], 0) << "pair " << p;
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(s.particles.force[i], Vec3::Zero()) << "particle " << i;
+}
+
 TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
   const Material mat = glass(0.5, 0.0, 5e12);
   const double r = 0.15e-3, side = 12 * r;
