@@ -143,6 +143,8 @@ void System::compute_pair_forces(double history_dt) {
   // packet) as (L_r0 d0 + L_r1 d1) + L_r2 d2, row 2 as L_20 d0 + (L_21 d1 +
   // L_22 d2). Off-diagonal L (the preparation servo) shows the difference; a
   // diagonal L (UTC, UPS) does not.
+  const double h00 = h(0, 0), h01 = h(0, 1), h02 = h(0, 2), h10 = h(1, 0), h11 = h(1, 1), h12 = h(1, 2),
+               h20 = h(2, 0), h21 = h(2, 1), h22 = h(2, 2);
   const double l00 = L(0, 0), l01 = L(0, 1), l02 = L(0, 2), l10 = L(1, 0), l11 = L(1, 1), l12 = L(1, 2),
                l20 = L(2, 0), l21 = L(2, 1), l22 = L(2, 2);
   // A large sample's particles are not in cache, and the second particle of
@@ -150,18 +152,24 @@ void System::compute_pair_forces(double history_dt) {
   // fits in cache runs 4-5 % slower with the extra instructions: 3 600 and
   // 28 800 spheres did, 230 400 ran 7.5 % and 1 843 200 11 % faster.)
   const bool prefetch = p.size() > kPrefetchAbove;
-#pragma omp parallel for schedule(static)
-  for (std::size_t b = 0; b < blocks; ++b) {
+  // One block, as a function of its own: the OpenMP-outlined loop body
+  // would not carry this region's SIMD target (quicksand/simd_target.hpp).
+  const auto pair_block = [&](std::size_t b) {
     TouchingBlock t;
     std::uint32_t apart[kPairBlock];
     std::size_t k = 0, k_apart = 0;
     const std::size_t c_end = std::min(m, (b + 1) * kPairBlock);
-    // Stage 1: which pairs touch. Sorted into two lists without a branch:
-    // touching or not is a coin toss from pair to pair, and a mispredicted
-    // branch per pair cost more than the rest of this stage.
-    for (std::size_t c = b * kPairBlock; c < c_end; ++c) {
-      const std::uint32_t i = nl.first[c], j = nl.second[c];
-      if (prefetch && c + kPrefetchPairs < m) {
+    // Stage 1: which pairs touch. A SIMD loop for the branch vectors d = h
+    // (s_j + k - s_i) (h d summed in Eigen's order, as L d below), then the
+    // pairs sorted into two lists without a branch: touching or not is a
+    // coin toss from pair to pair, and a mispredicted branch per pair cost
+    // more than the rest of this stage.
+    const std::size_t c_begin = b * kPairBlock, pairs = c_end - c_begin;
+    const double* s_all = p.s.data()->data();
+    const int* shift_all = nl.shift.data()->data();
+    double dx[kPairBlock], dy[kPairBlock], dz[kPairBlock], dist2[kPairBlock], touching[kPairBlock];
+    if (prefetch)
+      for (std::size_t c = c_begin; c < c_end && c + kPrefetchPairs < m; ++c) {
         const std::uint32_t ahead = nl.second[c + kPrefetchPairs];
         __builtin_prefetch(&p.s[ahead]);
         __builtin_prefetch(&p.radius[ahead]);
@@ -169,20 +177,37 @@ void System::compute_pair_forces(double history_dt) {
         __builtin_prefetch(&p.omega[ahead]);
         __builtin_prefetch(&p.mass[ahead]);
       }
-      const Vec3 d = h * (p.s[j] + nl.shift[c].cast<double>() - p.s[i]);
+#pragma omp simd
+    for (std::size_t q = 0; q < pairs; ++q) {
+      const std::size_t c = c_begin + q;
+      const std::size_t i = nl.first[c], j = nl.second[c];
+      const double x0 = (s_all[3 * j] + shift_all[3 * c]) - s_all[3 * i];
+      const double x1 = (s_all[3 * j + 1] + shift_all[3 * c + 1]) - s_all[3 * i + 1];
+      const double x2 = (s_all[3 * j + 2] + shift_all[3 * c + 2]) - s_all[3 * i + 2];
+      const double d0 = (h00 * x0 + h01 * x1) + h02 * x2;
+      const double d1 = (h10 * x0 + h11 * x1) + h12 * x2;
+      const double d2 = h20 * x0 + (h21 * x1 + h22 * x2);
       const double rsum = p.radius[i] + p.radius[j];
-      const double dist2 = d.squaredNorm();
-      const bool touching = dist2 < rsum * rsum;
+      const double r2 = (d0 * d0 + d1 * d1) + d2 * d2;
+      dx[q] = d0;
+      dy[q] = d1;
+      dz[q] = d2;
+      dist2[q] = r2;
+      touching[q] = r2 < rsum * rsum ? 1.0 : 0.0;
+    }
+    for (std::size_t q = 0; q < pairs; ++q) {
+      const std::size_t c = c_begin + q;
       t.c[k] = static_cast<std::uint32_t>(c);
-      t.i[k] = i;
-      t.j[k] = j;
-      t.dx[k] = d[0];
-      t.dy[k] = d[1];
-      t.dz[k] = d[2];
-      t.dist2[k] = dist2;
+      t.i[k] = nl.first[c];
+      t.j[k] = nl.second[c];
+      t.dx[k] = dx[q];
+      t.dy[k] = dy[q];
+      t.dz[k] = dz[q];
+      t.dist2[k] = dist2[q];
       apart[k_apart] = static_cast<std::uint32_t>(c);
-      k += touching;
-      k_apart += !touching;
+      const bool touches = touching[q] != 0.0;
+      k += touches;
+      k_apart += !touches;
     }
     // Pairs apart: no force, and a contact that just opened forgets its
     // history (the results of pairs that were apart already are zero).
@@ -335,7 +360,9 @@ void System::compute_pair_forces(double history_dt) {
       pair_overlap[c] = t.overlap[q];
       pair_moment[c] = Vec3(t.mx[q], t.my[q], t.mz[q]);
     }
-  }
+  };
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < blocks; ++b) pair_block(b);
 }
 
 QUICKSAND_SIMD_END
