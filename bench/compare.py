@@ -99,11 +99,12 @@ class Code:
 
 
 class Quicksand(Code):
-    name = "quicksand"
-
-    def __init__(self, a):
+    def __init__(self, a, law):
         self.dem = a.dem
         self.sample = os.path.abspath(a.sample)
+        self.law = law
+        # The first law is the reference of the ratios; others get their own rows.
+        self.name = "quicksand" if law == a.quicksand_tangential[0] else f"qs:{LAW_SHORT.get(law, law)}"
 
     def available(self):
         return os.access(self.dem, os.X_OK)
@@ -112,9 +113,11 @@ class Quicksand(Code):
         return f"{self.dem} not built (cmake --build build)"
 
     def measure(self, a, wd, threads, rep):
-        cmd = [self.dem, "bench", "--sample", self.sample, "--steps", str(a.steps), "--threads", str(threads)]
+        cmd = [self.dem, "bench", "--sample", self.sample, "--steps", str(a.steps), "--threads", str(threads),
+               "--tangential", self.law]
         env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-        rc, text, wall, cpu = run(cmd, wd, env, a.timeout, os.path.join(wd, f"log.quicksand.T{threads}.{rep}"))
+        log = os.path.join(wd, f"log.quicksand.{self.law}.T{threads}.{rep}")
+        rc, text, wall, cpu = run(cmd, wd, env, a.timeout, log)
         m = re.search(r"ns_per_particle_step (\S+)\s+steps_per_s (\S+)", text)
         if rc != 0 or not m:
             return None, f"failed (rc {rc}): {text.strip().splitlines()[-1] if text.strip() else ''}"
@@ -123,6 +126,9 @@ class Quicksand(Code):
         ns = float(m.group(1))
         return dict(ns=ns, steps_per_s=float(m.group(2)), particles=n, p0=None,
                     cpu_share=cpu / (wall * threads)), None
+
+
+LAW_SHORT = dict(mindlin_deresiewicz="MD", mindlin_noslip="noslip")
 
 
 class LammpsLike(Code):
@@ -211,6 +217,10 @@ def main():
     ap.add_argument("--dem", default=os.path.join(ROOT, "build", "bin", "dem"))
     ap.add_argument("--timeout", type=float, default=300, help="seconds per single run")
     ap.add_argument("--lammps-newton", default="on", choices=["on", "off"])
+    ap.add_argument("--quicksand-tangential", nargs="+", default=["mindlin_deresiewicz"],
+                    choices=["mindlin_deresiewicz", "mindlin_noslip"],
+                    help="quicksand's tangential law(s); the first is the reference of the ratios "
+                         "(mindlin_noslip is the law closest to the peers', bench/README.md)")
     ap.add_argument("--json", help="also write the results here")
     a = ap.parse_args()
     if not os.path.exists(a.sample):
@@ -230,7 +240,12 @@ def main():
     print(f"compare: load average {load0} on {os.cpu_count()} cores before")
 
     makers = dict(quicksand=Quicksand, lammps=Lammps, liggghts=Liggghts, yade=Yade)
-    codes = [makers[c](a) for c in a.codes]
+    codes = []
+    for c in a.codes:
+        if c == "quicksand":
+            codes += [Quicksand(a, law) for law in a.quicksand_tangential]
+        else:
+            codes.append(makers[c](a))
     notes = []
     for c in codes:
         if not c.available():
