@@ -209,6 +209,14 @@ void System::compute_pair_forces(double history_dt) {
       k += touches;
       k_apart += !touches;
     }
+    // (A large sample: the touching pairs' contact records, two lines each,
+    // while the next stage computes.)
+    if (prefetch)
+      for (std::size_t q = 0; q < k; ++q) {
+        const char* record = reinterpret_cast<const char*>(&nl.state[t.c[q]]);
+        __builtin_prefetch(record);
+        __builtin_prefetch(record + sizeof(ContactState) - 1);
+      }
     // Pairs apart: no force, and a contact that just opened forgets its
     // history (the results of pairs that were apart already are zero).
     for (std::size_t q = 0; q < k_apart; ++q) {
