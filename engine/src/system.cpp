@@ -123,6 +123,34 @@ struct TouchingBlock {
   // Stage 5: the pair's force on i and n x (tangential force).
   double fx[kPairBlock], fy[kPairBlock], fz[kPairBlock], mx[kPairBlock], my[kPairBlock], mz[kPairBlock];
 };
+
+// A 3x3 matrix's entries, applied to a vector in Eigen's order, which is not
+// the same for every row: rows 0 and 1 (one SSE packet) as (M_r0 x0 + M_r1
+// x1) + M_r2 x2, row 2 as M_20 x0 + (M_21 x1 + M_22 x2). The bits depend on
+// it wherever M has off-diagonal entries (the preparation servo's h and L).
+struct MatrixEntries {
+  double m00, m01, m02, m10, m11, m12, m20, m21, m22;
+  explicit MatrixEntries(const Mat3& a)
+      : m00(a(0, 0)), m01(a(0, 1)), m02(a(0, 2)), m10(a(1, 0)), m11(a(1, 1)), m12(a(1, 2)),
+        m20(a(2, 0)), m21(a(2, 1)), m22(a(2, 2)) {}
+  void apply(double x0, double x1, double x2, double& y0, double& y1, double& y2) const {
+    y0 = (m00 * x0 + m01 * x1) + m02 * x2;
+    y1 = (m10 * x0 + m11 * x1) + m12 * x2;
+    y2 = m20 * x0 + (m21 * x1 + m22 * x2);
+  }
+};
+
+// x projected into the plane normal to n, then turned by `twist` about n
+// (x - (x.n) n, plus twist n x that), in Eigen's order; also its norm.
+inline void project_and_twist(double nx, double ny, double nz, double twist, double x0, double x1, double x2,
+                              double& r0, double& r1, double& r2, double& norm) {
+  const double x_n = (x0 * nx + x1 * ny) + x2 * nz;
+  const double p0 = x0 - x_n * nx, p1 = x1 - x_n * ny, p2 = x2 - x_n * nz;
+  r0 = p0 + twist * (ny * p2 - nz * p1);
+  r1 = p1 + twist * (nz * p0 - nx * p2);
+  r2 = p2 + twist * (nx * p1 - ny * p0);
+  norm = std::sqrt((r0 * r0 + r1 * r1) + r2 * r2);
+}
 }  // namespace
 
 QUICKSAND_SIMD_BEGIN
@@ -138,15 +166,8 @@ void System::compute_pair_forces(double history_dt) {
   const double beta = material.damping_ratio;
   const std::size_t m = nl.size();
   const std::size_t blocks = (m + kPairBlock - 1) / kPairBlock;
-  // L's entries as scalars for the SIMD stage. L d is summed in Eigen's
-  // order, which is not the same for every row: rows 0 and 1 (one SSE
-  // packet) as (L_r0 d0 + L_r1 d1) + L_r2 d2, row 2 as L_20 d0 + (L_21 d1 +
-  // L_22 d2). Off-diagonal L (the preparation servo) shows the difference; a
-  // diagonal L (UTC, UPS) does not.
-  const double h00 = h(0, 0), h01 = h(0, 1), h02 = h(0, 2), h10 = h(1, 0), h11 = h(1, 1), h12 = h(1, 2),
-               h20 = h(2, 0), h21 = h(2, 1), h22 = h(2, 2);
-  const double l00 = L(0, 0), l01 = L(0, 1), l02 = L(0, 2), l10 = L(1, 0), l11 = L(1, 1), l12 = L(1, 2),
-               l20 = L(2, 0), l21 = L(2, 1), l22 = L(2, 2);
+  // h and L as scalars for the SIMD stages (h d and L d in Eigen's order).
+  const MatrixEntries h_entries(h), l_entries(L);
   // A large sample's particles are not in cache, and the second particle of
   // a pair is a scattered load: fetch it a few pairs ahead. (A sample that
   // fits in cache runs 4-5 % slower with the extra instructions: 3 600 and
@@ -160,7 +181,7 @@ void System::compute_pair_forces(double history_dt) {
     std::size_t k = 0, k_apart = 0;
     const std::size_t c_end = std::min(m, (b + 1) * kPairBlock);
     // Stage 1: which pairs touch. A SIMD loop for the branch vectors d = h
-    // (s_j + k - s_i) (h d summed in Eigen's order, as L d below), then the
+    // (s_j + k - s_i), then the
     // pairs sorted into two lists without a branch: touching or not is a
     // coin toss from pair to pair, and a mispredicted branch per pair cost
     // more than the rest of this stage.
@@ -184,9 +205,8 @@ void System::compute_pair_forces(double history_dt) {
       const double x0 = (s_all[3 * j] + shift_all[3 * c]) - s_all[3 * i];
       const double x1 = (s_all[3 * j + 1] + shift_all[3 * c + 1]) - s_all[3 * i + 1];
       const double x2 = (s_all[3 * j + 2] + shift_all[3 * c + 2]) - s_all[3 * i + 2];
-      const double d0 = (h00 * x0 + h01 * x1) + h02 * x2;
-      const double d1 = (h10 * x0 + h11 * x1) + h12 * x2;
-      const double d2 = h20 * x0 + (h21 * x1 + h22 * x2);
+      double d0, d1, d2;
+      h_entries.apply(x0, x1, x2, d0, d1, d2);
       const double rsum = p.radius[i] + p.radius[j];
       const double r2 = (d0 * d0 + d1 * d1) + d2 * d2;
       dx[q] = d0;
@@ -264,9 +284,8 @@ void System::compute_pair_forces(double history_dt) {
       // v = (u_j - u_i) + L d - omega_j x (arm_j n) - omega_i x (arm_i n).
       // Written in Eigen's order (cross: (a1 b2 - a2 b1, a2 b0 - a0 b2,
       // a0 b1 - a1 b0); dot: (x0 y0 + x1 y1) + x2 y2): the bits depend on it.
-      const double ldx = l00 * dx + l01 * dy + l02 * dz;
-      const double ldy = l10 * dx + l11 * dy + l12 * dz;
-      const double ldz = l20 * dx + (l21 * dy + l22 * dz);  // Eigen's third row (see above)
+      double ldx, ldy, ldz;
+      l_entries.apply(dx, dy, dz, ldx, ldy, ldz);
       const double bjx = arm_j * nx, bjy = arm_j * ny, bjz = arm_j * nz;
       const double bix = arm_i * nx, biy = arm_i * ny, biz = arm_i * nz;
       const double wjx = t.wjx[q], wjy = t.wjy[q], wjz = t.wjz[q];
@@ -315,21 +334,15 @@ void System::compute_pair_forces(double history_dt) {
       const bool rotate = t.touched[q] != 0.0;
       const double tx = hb.tx[q], ty = hb.ty[q], tz = hb.tz[q];
       const double t_old = std::sqrt((tx * tx + ty * ty) + tz * tz);
-      const double t_n = (tx * nx + ty * ny) + tz * nz;
-      const double px = tx - t_n * nx, py = ty - t_n * ny, pz = tz - t_n * nz;
-      const double rx = px + twist * (ny * pz - nz * py), ry = py + twist * (nz * px - nx * pz),
-                   rz = pz + twist * (nx * py - ny * px);
-      const double t_new = std::sqrt((rx * rx + ry * ry) + rz * rz);
+      double rx, ry, rz, t_new;
+      project_and_twist(nx, ny, nz, twist, tx, ty, tz, rx, ry, rz, t_new);
       const double t_scale = t_old / t_new;
       hb.tx[q] = rotate ? (t_new > 0.0 ? rx * t_scale : rx) : tx;
       hb.ty[q] = rotate ? (t_new > 0.0 ? ry * t_scale : ry) : ty;
       hb.tz[q] = rotate ? (t_new > 0.0 ? rz * t_scale : rz) : tz;
       const double ex = hb.ex[q], ey = hb.ey[q], ez = hb.ez[q];
-      const double e_n = (ex * nx + ey * ny) + ez * nz;
-      const double qx = ex - e_n * nx, qy = ey - e_n * ny, qz = ez - e_n * nz;
-      const double ax = qx + twist * (ny * qz - nz * qy), ay = qy + twist * (nz * qx - nx * qz),
-                   az = qz + twist * (nx * qy - ny * qx);
-      const double e_norm = std::sqrt((ax * ax + ay * ay) + az * az);
+      double ax, ay, az, e_norm;
+      project_and_twist(nx, ny, nz, twist, ex, ey, ez, ax, ay, az, e_norm);
       hb.ex[q] = rotate ? (e_norm > 0.0 ? ax / e_norm : ax) : ex;
       hb.ey[q] = rotate ? (e_norm > 0.0 ? ay / e_norm : ay) : ey;
       hb.ez[q] = rotate ? (e_norm > 0.0 ? az / e_norm : az) : ez;

@@ -42,6 +42,7 @@
 // component along the axis drives the branch logic; the component normal to
 // it is loaded with the same current stiffness 8 G* a theta.
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -94,7 +95,6 @@ struct MindlinDeresiewicz {
 
 QUICKSAND_SIMD_BEGIN
 namespace md_detail {
-inline double clamp(double v, double lo, double hi) { return v < lo ? lo : (hi < v ? hi : v); }
 inline bool is_zero(double v) { return std::abs(v) <= 1e-12; }  // Eigen's isZero, per component
 }  // namespace md_detail
 
@@ -103,7 +103,6 @@ inline bool is_zero(double v) { return std::abs(v) <= 1e-12; }  // Eigen's isZer
 // and square roots (more than the CPU can overlap with the next group); the
 // cube roots' Newton steps alone, lane after lane, do overlap.
 inline void MindlinDeresiewicz::update(HistoryBlock& b, std::size_t n, double friction) {
-  using md_detail::clamp;
   using md_detail::is_zero;
   // What the first loop passes on: the force and displacement along the axis
   // and in the plane normal to it, the branch (0 loading, 1 unloading, 2
@@ -119,8 +118,8 @@ inline void MindlinDeresiewicz::update(HistoryBlock& b, std::size_t n, double fr
     b.n_prev[q] = normal_force;
     const double mu_n = friction * normal_force;
     const double mu_dn = friction * dN;
-    const double t_star_kept = clamp(b.t_star[q], -mu_n, mu_n);
-    const double t_2star_kept = clamp(b.t_2star[q], -mu_n, mu_n);
+    const double t_star_kept = std::clamp(b.t_star[q], -mu_n, mu_n);
+    const double t_2star_kept = std::clamp(b.t_2star[q], -mu_n, mu_n);
 
     // The first tangential motion sets the branch axis; before any, nothing
     // but the two clamps above changes.
