@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <omp.h>
+
 #include "quicksand/contact/damping.hpp"
 #include "quicksand/contact/history_block.hpp"
 #include "quicksand/contact/hertz.hpp"
@@ -31,12 +33,14 @@ void System::initialize(bool state_restored) {
 }
 
 void System::kick(double half_dt) {
-  const std::size_t n = particles.size();
   Particles& p = particles;
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.u[i] += half_dt * p.inv_mass[i] * p.force[i];
-    p.omega[i] += half_dt * p.inv_inertia[i] * p.torque[i];
+#pragma omp parallel
+  {
+    const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
+    for (std::size_t i = mine.begin; i < mine.end; ++i) {
+      p.u[i] += half_dt * p.inv_mass[i] * p.force[i];
+      p.omega[i] += half_dt * p.inv_inertia[i] * p.torque[i];
+    }
   }
 }
 
@@ -47,10 +51,13 @@ void System::advance(Control& control) {
   const std::size_t n = particles.size();
   Particles& p = particles;
   double max_speed2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_speed2)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.s[i] += dt * (h_inv * p.u[i]);
-    max_speed2 = std::max(max_speed2, p.u[i].squaredNorm());
+#pragma omp parallel reduction(max : max_speed2)
+  {
+    const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
+    for (std::size_t i = mine.begin; i < mine.end; ++i) {
+      p.s[i] += dt * (h_inv * p.u[i]);
+      max_speed2 = std::max(max_speed2, p.u[i].squaredNorm());
+    }
   }
   // Sanity guard: a particle that jumps a whole skin in one step means dt is
   // far too large for the contact stiffness (the list itself is checked every
@@ -72,6 +79,30 @@ void System::advance(Control& control) {
   time += dt;
 }
 
+namespace {
+// Thread t's share of `total` items when the team is not the planned one.
+ThreadRange even_range(std::size_t total, std::size_t threads, std::size_t t) {
+  const std::size_t q = total / threads, r = total % threads;
+  const std::size_t begin = t < r ? t * (q + 1) : t * q + r;
+  return {begin, begin + (t < r ? q + 1 : q)};
+}
+}  // namespace
+
+const ThreadPlan& System::thread_plan() {
+  const std::size_t threads = static_cast<std::size_t>(omp_get_max_threads());
+  if (!plan_.fits(neighbors, particles.size(), threads)) {
+    plan_.build(neighbors, particles.size(), threads);
+    partial_force_.assign(plan_.shared_particle.size(), Vec3::Zero());
+    partial_torque_.assign(plan_.shared_particle.size(), Vec3::Zero());
+  }
+  return plan_;
+}
+
+ThreadRange System::own_particles(std::size_t threads, std::size_t t) const {
+  return plan_.fits(neighbors, particles.size(), threads) ? plan_.particles(t)
+                                                          : even_range(particles.size(), threads, t);
+}
+
 void System::compute_forces(double history_dt) {
   // The per-pair results of pairs that are apart stay zero from step to
   // step; they are set to zero once for every new numbering of the pairs.
@@ -83,16 +114,32 @@ void System::compute_forces(double history_dt) {
     pair_moment.assign(m, Vec3::Zero());
     pair_layout_ = neighbors.layout;
   }
-  if (law == TangentialLaw::mindlin_noslip)
-    compute_pair_forces<MindlinNoSlip>(history_dt);
-  else
-    compute_pair_forces<MindlinDeresiewicz>(history_dt);
-  gather_forces();
+  thread_plan();
+  const bool planned = law == TangentialLaw::mindlin_noslip ? compute_pair_forces<MindlinNoSlip>(history_dt)
+                                                            : compute_pair_forces<MindlinDeresiewicz>(history_dt);
+  if (!planned) gather_all_forces();  // (a team of another size than planned)
+}
+
+// The rest of each shared particle's sum, from its partial sum on: the
+// pairs after the range of the thread that started it, in pair order.
+void System::finish_shared(std::size_t slot) {
+  const NeighborList& nl = neighbors;
+  const std::uint32_t i = plan_.shared_particle[slot];
+  const std::size_t resume = plan_.shared_resume[slot];
+  Vec3 f = partial_force_[slot], tq = partial_torque_[slot];
+  for (std::uint32_t e = nl.member_offset[i]; e < nl.member_offset[i + 1]; ++e) {
+    const std::uint32_t entry = nl.member_entry[e], c = entry >> 1;
+    if (c < resume) continue;
+    add_pair(i, entry, f, tq);
+  }
+  particles.force[i] = f;
+  particles.torque[i] = tq;
 }
 
 // The contact pipeline: geometry, Hertz normal force, normal damping, history
-// rotation, tangential law, tangential damping. Results go to per-pair arrays
-// so pairs are independent (parallel, order-free).
+// rotation, tangential law, tangential damping; then the forces onto the
+// particles. Each pair's results also go to per-pair arrays (for the
+// measurements, and for the sums that cross threads).
 //
 // Each touching contact is one long chain of dependent square roots and
 // divisions, too long for the CPU to overlap two contacts. So the pairs go in
@@ -155,8 +202,9 @@ inline void project_and_twist(double nx, double ny, double nz, double twist, dou
 
 QUICKSAND_SIMD_BEGIN
 template <class Tangential>
-void System::compute_pair_forces(double history_dt) {
-  const Particles& p = particles;
+bool System::compute_pair_forces(double history_dt) {
+  Particles& p = particles;
+  const ThreadPlan& plan = plan_;
   NeighborList& nl = neighbors;
   const Mat3& h = cell.h();
   const Mat3& L = cell.velocity_gradient();
@@ -165,7 +213,6 @@ void System::compute_pair_forces(double history_dt) {
   const double mu = material.friction;
   const double beta = material.damping_ratio;
   const std::size_t m = nl.size();
-  const std::size_t blocks = (m + kPairBlock - 1) / kPairBlock;
   // h and L as scalars for the SIMD stages (h d and L d in Eigen's order).
   const MatrixEntries h_entries(h), l_entries(L);
   // A large sample's particles are not in cache, and the second particle of
@@ -175,17 +222,16 @@ void System::compute_pair_forces(double history_dt) {
   const bool prefetch = p.size() > kPrefetchAbove;
   // One block, as a function of its own: the OpenMP-outlined loop body
   // would not carry this region's SIMD target (quicksand/simd_target.hpp).
-  const auto pair_block = [&](std::size_t b) {
+  const auto pair_block = [&](std::size_t c_begin, std::size_t c_end, bool planned, std::size_t tid) {
     TouchingBlock t;
     std::uint32_t apart[kPairBlock];
     std::size_t k = 0, k_apart = 0;
-    const std::size_t c_end = std::min(m, (b + 1) * kPairBlock);
     // Stage 1: which pairs touch. A SIMD loop for the branch vectors d = h
     // (s_j + k - s_i), then the
     // pairs sorted into two lists without a branch: touching or not is a
     // coin toss from pair to pair, and a mispredicted branch per pair cost
     // more than the rest of this stage.
-    const std::size_t c_begin = b * kPairBlock, pairs = c_end - c_begin;
+    const std::size_t pairs = c_end - c_begin;
     const double* s_all = p.s.data()->data();
     const int* shift_all = nl.shift.data()->data();
     double dx[kPairBlock], dy[kPairBlock], dz[kPairBlock], dist2[kPairBlock], touching[kPairBlock];
@@ -381,31 +427,122 @@ void System::compute_pair_forces(double history_dt) {
       pair_overlap[c] = t.overlap[q];
       pair_moment[c] = Vec3(t.mx[q], t.my[q], t.mz[q]);
     }
+    // Stage 6: the forces and torques onto the particles: this thread's
+    // own, and the partial sums of the shared ones it starts (a shared
+    // particle another thread started is finished from the pair results).
+    // The blocks run in pair order, so each particle receives its pairs in
+    // ascending order, as a gather over its pairs would (a pair apart adds
+    // nothing: its results are zero); f - x is the reaction.
+    if (!planned) return;
+    const auto sum_of = [&](std::uint32_t x, Vec3*& f, Vec3*& tq) {
+      const std::uint32_t slot = plan.slot[x];
+      if (slot == ThreadPlan::kNotShared) {
+        f = &p.force[x];
+        tq = &p.torque[x];
+      } else if (plan.shared_first_thread[slot] == tid) {
+        f = &partial_force_[slot];
+        tq = &partial_torque_[slot];
+      } else {
+        f = tq = nullptr;
+      }
+    };
+    // A particle's pairs as `first` are consecutive: its sum stays in
+    // registers over the run (a store and reload per pair would chain).
+    Vec3 *run_f = nullptr, *run_tq = nullptr;
+    std::uint32_t run = 0;
+    double f0 = 0, f1 = 0, f2 = 0, m0 = 0, m1 = 0, m2 = 0;
+    const auto end_run = [&] {
+      if (run_f == nullptr) return;
+      *run_f = Vec3(f0, f1, f2);
+      *run_tq = Vec3(m0, m1, m2);
+      run_f = nullptr;
+    };
+    for (std::size_t q = 0; q < k; ++q) {
+      const std::uint32_t i = t.i[q], j = t.j[q];
+      Vec3 *fj, *mj;
+      sum_of(j, fj, mj);
+      if (fj != nullptr) {
+        const double arm_j = t.rj[q] - 0.5 * t.overlap[q];
+        (*fj)[0] -= t.fx[q];
+        (*fj)[1] -= t.fy[q];
+        (*fj)[2] -= t.fz[q];
+        (*mj)[0] += arm_j * t.mx[q];
+        (*mj)[1] += arm_j * t.my[q];
+        (*mj)[2] += arm_j * t.mz[q];
+      }
+      if (run_f == nullptr || i != run) {
+        end_run();
+        sum_of(i, run_f, run_tq);
+        if (run_f == nullptr) continue;
+        run = i;
+        f0 = (*run_f)[0], f1 = (*run_f)[1], f2 = (*run_f)[2];
+        m0 = (*run_tq)[0], m1 = (*run_tq)[1], m2 = (*run_tq)[2];
+      }
+      const double arm_i = t.ri[q] - 0.5 * t.overlap[q];
+      f0 += t.fx[q];
+      f1 += t.fy[q];
+      f2 += t.fz[q];
+      m0 += arm_i * t.mx[q];
+      m1 += arm_i * t.my[q];
+      m2 += arm_i * t.mz[q];
+    }
+    end_run();
   };
-#pragma omp parallel for schedule(static)
-  for (std::size_t b = 0; b < blocks; ++b) pair_block(b);
+  bool planned_team = true;
+#pragma omp parallel
+  {
+    const std::size_t threads = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
+    const bool planned = threads == plan.threads();
+    if (tid == 0) planned_team = planned;
+    if (planned) {
+      const ThreadRange mine = plan.particles(tid);
+      for (std::size_t x = mine.begin; x < mine.end; ++x) {
+        p.force[x].setZero();
+        p.torque[x].setZero();
+      }
+      for (std::size_t slot = 0; slot < partial_force_.size(); ++slot)
+        if (plan.shared_first_thread[slot] == tid) {
+          partial_force_[slot].setZero();
+          partial_torque_[slot].setZero();
+        }
+    }
+    const ThreadRange pairs = planned ? plan.pairs(tid) : even_range(m, threads, tid);
+    for (std::size_t c = pairs.begin; c < pairs.end; c += kPairBlock)
+      pair_block(c, std::min(pairs.end, c + kPairBlock), planned, tid);
+    if (planned) {
+#pragma omp barrier
+      for (std::size_t slot = plan.shared_start[tid]; slot < plan.shared_start[tid + 1]; ++slot)
+        finish_shared(slot);
+    }
+  }
+  return planned_team;
 }
 
 QUICKSAND_SIMD_END
 
-void System::gather_forces() {
+// One pair's part of particle i's force and torque (entry as in
+// NeighborList::member_entry).
+void System::add_pair(std::uint32_t i, std::uint32_t entry, Vec3& f, Vec3& tq) const {
+  const std::uint32_t c = entry >> 1;
+  if (entry & 1u)  // i is `second`: it feels the reaction
+    f -= pair_force[c];
+  else
+    f += pair_force[c];
+  // n x T gives the torque direction for both particles (both arms point
+  // from the centre to the contact point, T changes sign with them).
+  tq += (particles.radius[i] - 0.5 * pair_overlap[c]) * pair_moment[c];
+}
+
+void System::gather_all_forces() {
   Particles& p = particles;
   const NeighborList& nl = neighbors;
   const std::size_t n = p.size();
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-    for (std::uint32_t e = nl.member_offset[i]; e < nl.member_offset[i + 1]; ++e) {
-      const std::uint32_t entry = nl.member_entry[e];
-      const std::uint32_t c = entry >> 1;
-      if (entry & 1u)  // i is `second`: it feels the reaction
-        f -= pair_force[c];
-      else
-        f += pair_force[c];
-      // n x T gives the torque direction for both particles (both arms point
-      // from the centre to the contact point, T changes sign with them).
-      tq += (p.radius[i] - 0.5 * pair_overlap[c]) * pair_moment[c];
-    }
+    for (std::uint32_t e = nl.member_offset[i]; e < nl.member_offset[i + 1]; ++e)
+      add_pair(static_cast<std::uint32_t>(i), nl.member_entry[e], f, tq);
     p.force[i] = f;
     p.torque[i] = tq;
   }

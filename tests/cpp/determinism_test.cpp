@@ -1,10 +1,13 @@
-// The same run with 1 and 2 OpenMP threads must give bit-identical states:
+// The same run with 1, 2, 3 and 4 OpenMP threads must give bit-identical
+// states (with 4 threads on 108 spheres some particles' pairs span three
+// threads' ranges, so a shared sum passes through two partial sums):
 // a small dense, frictional, damped packing under fast undrained triaxial
 // compression (rebuilds, sliding, branch changes all happen).
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cstring>
+#include <string>
 
 #include "quicksand/control/strain_rate.hpp"
 #include "quicksand/measure/stress.hpp"
@@ -38,25 +41,30 @@ bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
   return true;
 }
 
-TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalStates) {
+TEST(Determinism, AnyThreadCountGivesBitIdenticalStates) {
   for (TangentialLaw law : {TangentialLaw::mindlin_deresiewicz, TangentialLaw::mindlin_noslip}) {
     const System a = run_utc(1, law);
-    const System b = run_utc(2, law);
     EXPECT_GT(a.neighbors.builds, 2u);
-    EXPECT_TRUE(same_bits(a.particles.s, b.particles.s)) << to_string(law) << ": positions differ";
-    EXPECT_TRUE(same_bits(a.particles.u, b.particles.u)) << to_string(law) << ": velocities differ";
-    EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega)) << to_string(law) << ": spins differ";
-    EXPECT_TRUE(same_bits(a.pair_force, b.pair_force)) << to_string(law) << ": pair forces differ";
-    ASSERT_EQ(a.neighbors.size(), b.neighbors.size());
-    std::vector<Vec3> ta, tb;
-    for (std::size_t c = 0; c < a.neighbors.size(); ++c) {
-      ta.push_back(a.neighbors.state[c].tangential_force);
-      tb.push_back(b.neighbors.state[c].tangential_force);
+    for (int threads : {2, 3, 4}) {
+      const System b = run_utc(threads, law);
+      const std::string what = std::string(to_string(law)) + ", " + std::to_string(threads) + " threads: ";
+      EXPECT_TRUE(same_bits(a.particles.s, b.particles.s)) << what << "positions differ";
+      EXPECT_TRUE(same_bits(a.particles.u, b.particles.u)) << what << "velocities differ";
+      EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega)) << what << "spins differ";
+      EXPECT_TRUE(same_bits(a.particles.force, b.particles.force)) << what << "forces differ";
+      EXPECT_TRUE(same_bits(a.particles.torque, b.particles.torque)) << what << "torques differ";
+      EXPECT_TRUE(same_bits(a.pair_force, b.pair_force)) << what << "pair forces differ";
+      ASSERT_EQ(a.neighbors.size(), b.neighbors.size());
+      std::vector<Vec3> ta, tb;
+      for (std::size_t c = 0; c < a.neighbors.size(); ++c) {
+        ta.push_back(a.neighbors.state[c].tangential_force);
+        tb.push_back(b.neighbors.state[c].tangential_force);
+      }
+      EXPECT_TRUE(same_bits(ta, tb)) << what << "contact history differs";
+      const Mat3 sa = contact_stress(a), sb = contact_stress(b);
+      EXPECT_EQ(std::memcmp(sa.data(), sb.data(), sizeof(double) * 9), 0) << what;
+      EXPECT_EQ(std::memcmp(a.cell.h().data(), b.cell.h().data(), sizeof(double) * 9), 0) << what;
     }
-    EXPECT_TRUE(same_bits(ta, tb)) << to_string(law) << ": contact history differs";
-    const Mat3 sa = contact_stress(a), sb = contact_stress(b);
-    EXPECT_EQ(std::memcmp(sa.data(), sb.data(), sizeof(double) * 9), 0);
-    EXPECT_EQ(std::memcmp(a.cell.h().data(), b.cell.h().data(), sizeof(double) * 9), 0);
   }
 }
 

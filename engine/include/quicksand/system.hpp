@@ -1,8 +1,8 @@
 // The simulated system and its time step: velocity-Verlet for translation
 // and rotation, contact forces by one fixed pipeline (geometry, Hertz normal
 // force, damping, tangential law, torques), deterministic for any number of
-// threads (forces are computed per pair, then gathered per particle in the
-// fixed pair order).
+// threads (forces are computed per pair and summed onto each particle in the
+// fixed pair order, whichever threads compute them: quicksand/thread_plan.hpp).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -12,6 +12,7 @@
 #include "quicksand/material.hpp"
 #include "quicksand/neighbor_list.hpp"
 #include "quicksand/particles.hpp"
+#include "quicksand/thread_plan.hpp"
 
 namespace qs {
 
@@ -55,11 +56,21 @@ class System {
   Vec3 fluctuation_momentum() const;
 
  private:
+  // False when the team was not the size planned (then nothing was added
+  // onto the particles and every particle must be gathered).
   template <class Tangential>
-  void compute_pair_forces(double history_dt);
-  void gather_forces();
+  bool compute_pair_forces(double history_dt);
+  void finish_shared(std::size_t slot);
+  void add_pair(std::uint32_t i, std::uint32_t entry, Vec3& f, Vec3& tq) const;
+  void gather_all_forces();
   void kick(double half_dt);
+  // The plan for the current pairs and team size, rebuilt when stale.
+  const ThreadPlan& thread_plan();
+  // Thread t's particles: the plan's when it is the team's, else an even split.
+  ThreadRange own_particles(std::size_t threads, std::size_t t) const;
   std::uint64_t pair_layout_ = ~std::uint64_t{0};  // neighbors.layout the pair arrays belong to
+  ThreadPlan plan_;
+  std::vector<Vec3> partial_force_, partial_torque_;  // of the shared particles, by slot
 };
 
 }  // namespace qs

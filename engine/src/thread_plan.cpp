@@ -1,0 +1,59 @@
+#include "quicksand/thread_plan.hpp"
+
+#include <algorithm>
+
+namespace qs {
+
+void ThreadPlan::build(const NeighborList& nl, std::size_t n_particles, std::size_t threads) {
+  const std::size_t m = nl.size();
+  threads_ = std::max<std::size_t>(1, threads);
+  // Particle ranges that give each thread about the same number of pairs
+  // (the pair kernel is ~85 % of a step); a range starts with a particle,
+  // its pairs start with that particle's first pair.
+  particle_start_.assign(threads_ + 1, n_particles);
+  pair_start_.assign(threads_ + 1, m);
+  particle_start_[0] = 0;
+  pair_start_[0] = 0;
+  for (std::size_t t = 1; t < threads_; ++t) {
+    std::size_t start = m == 0 ? t * n_particles / threads_ : nl.first[t * m / threads_];
+    start = std::max(start, particle_start_[t - 1]);
+    particle_start_[t] = start;
+    pair_start_[t] = static_cast<std::size_t>(std::lower_bound(nl.first.begin(), nl.first.end(), start) -
+                                              nl.first.begin());
+  }
+
+  // A thread's pairs touch its own particles and, as `second`, later ones.
+  std::vector<std::uint32_t> first_thread(n_particles, kNotShared);
+  imports.assign(threads_, {});
+  for (std::size_t t = 0; t < threads_; ++t) {
+    const std::size_t own_end = particle_start_[t + 1];
+    for (std::size_t c = pair_start_[t]; c < pair_start_[t + 1]; ++c) {
+      const std::uint32_t j = nl.second[c];
+      if (j < own_end || first_thread[j] != kNotShared) continue;
+      first_thread[j] = static_cast<std::uint32_t>(t);
+    }
+    for (std::size_t c = pair_start_[t]; c < pair_start_[t + 1]; ++c)
+      if (nl.second[c] >= own_end) imports[t].push_back(nl.second[c]);
+    std::sort(imports[t].begin(), imports[t].end());
+    imports[t].erase(std::unique(imports[t].begin(), imports[t].end()), imports[t].end());
+  }
+
+  slot.assign(n_particles, kNotShared);
+  shared_particle.clear();
+  shared_first_thread.clear();
+  shared_resume.clear();
+  shared_start.assign(threads_ + 1, 0);
+  std::size_t owner = 0;
+  for (std::size_t x = 0; x < n_particles; ++x) {
+    while (x >= particle_start_[owner + 1]) shared_start[++owner] = shared_particle.size();
+    if (first_thread[x] == kNotShared) continue;
+    slot[x] = static_cast<std::uint32_t>(shared_particle.size());
+    shared_particle.push_back(static_cast<std::uint32_t>(x));
+    shared_first_thread.push_back(first_thread[x]);
+    shared_resume.push_back(pair_start_[first_thread[x] + 1]);
+  }
+  while (owner < threads_) shared_start[++owner] = shared_particle.size();
+  layout_ = nl.layout;
+}
+
+}  // namespace qs

@@ -1,0 +1,134 @@
+// The thread plan against its definition, recomputed here by brute force
+// from the pairs: ranges, which particles are shared, where each shared sum
+// starts and resumes, what each thread reads of the others'. And the one
+// path no thread count reaches: a team smaller than planned.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include "quicksand/thread_plan.hpp"
+#include "test_helpers.hpp"
+
+namespace qs::test {
+namespace {
+
+System packing() {
+  PackingSpec ps;
+  ps.nc = 3;  // 108 spheres
+  System s = dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  s.initialize();
+  return s;
+}
+
+std::size_t owner_of(const ThreadPlan& plan, std::size_t x) {
+  for (std::size_t t = 0; t < plan.threads(); ++t)
+    if (x >= plan.particles(t).begin && x < plan.particles(t).end) return t;
+  ADD_FAILURE() << "particle " << x << " in no range";
+  return 0;
+}
+
+TEST(ThreadPlan, MatchesItsDefinitionForEveryTeamSize) {
+  const System s = packing();
+  const NeighborList& nl = s.neighbors;
+  const std::size_t n = s.particles.size(), m = nl.size();
+  bool three_threads_in_one_sum = false;
+  for (std::size_t threads : {1u, 2u, 3u, 4u, 7u}) {
+    ThreadPlan plan;
+    plan.build(nl, n, threads);
+    ASSERT_EQ(plan.threads(), threads);
+    EXPECT_TRUE(plan.fits(nl, n, threads));
+    EXPECT_FALSE(plan.fits(nl, n, threads + 1));
+    // Contiguous ranges covering everything; a thread's pairs are exactly
+    // the pairs of its particles.
+    EXPECT_EQ(plan.particles(0).begin, 0u);
+    EXPECT_EQ(plan.pairs(0).begin, 0u);
+    EXPECT_EQ(plan.particles(threads - 1).end, n);
+    EXPECT_EQ(plan.pairs(threads - 1).end, m);
+    for (std::size_t t = 0; t + 1 < threads; ++t) {
+      EXPECT_EQ(plan.particles(t).end, plan.particles(t + 1).begin);
+      EXPECT_EQ(plan.pairs(t).end, plan.pairs(t + 1).begin);
+    }
+    for (std::size_t t = 0; t < threads; ++t)
+      for (std::size_t c = plan.pairs(t).begin; c < plan.pairs(t).end; ++c)
+        EXPECT_EQ(owner_of(plan, nl.first[c]), t) << "pair " << c;
+    // Balanced: no thread has more than its share plus one particle's pairs.
+    if (threads == 2) {
+      const std::size_t p0 = plan.pairs(0).end - plan.pairs(0).begin;
+      EXPECT_LE(p0, m / 2);
+      EXPECT_GT(p0 + 40, m / 2);
+    }
+
+    // Shared: a particle that is `second` in a pair of another thread.
+    std::vector<std::set<std::size_t>> touched_by(n);
+    for (std::size_t t = 0; t < threads; ++t)
+      for (std::size_t c = plan.pairs(t).begin; c < plan.pairs(t).end; ++c) {
+        touched_by[nl.first[c]].insert(t);
+        touched_by[nl.second[c]].insert(t);
+      }
+    std::size_t shared = 0;
+    for (std::size_t x = 0; x < n; ++x) {
+      const std::size_t own = owner_of(plan, x);
+      const bool expect_shared = touched_by[x].size() > 1 || (touched_by[x].size() == 1 && *touched_by[x].begin() != own);
+      ASSERT_EQ(plan.slot[x] != ThreadPlan::kNotShared, expect_shared) << "particle " << x << ", " << threads << " threads";
+      if (!expect_shared) continue;
+      const std::uint32_t k = plan.slot[x];
+      EXPECT_EQ(k, shared++) << "slots follow particle order";
+      EXPECT_EQ(plan.shared_particle[k], x);
+      EXPECT_EQ(plan.shared_first_thread[k], *touched_by[x].begin());
+      EXPECT_EQ(plan.shared_resume[k], plan.pairs(*touched_by[x].begin()).end);
+      EXPECT_GE(k, plan.shared_start[own]);
+      EXPECT_LT(k, plan.shared_start[own + 1]);
+      three_threads_in_one_sum |= touched_by[x].size() >= 3;
+    }
+    EXPECT_EQ(plan.shared_particle.size(), shared);
+    EXPECT_EQ(plan.shared_start[threads], shared);
+    if (threads == 1) {
+      EXPECT_EQ(shared, 0u);
+    } else {
+      EXPECT_GT(shared, 0u);
+    }
+
+    // Imports: the other threads' particles a thread's pairs read.
+    for (std::size_t t = 0; t < threads; ++t) {
+      std::set<std::uint32_t> expect;
+      for (std::size_t c = plan.pairs(t).begin; c < plan.pairs(t).end; ++c)
+        if (owner_of(plan, nl.second[c]) != t) expect.insert(nl.second[c]);
+      EXPECT_EQ(std::vector<std::uint32_t>(expect.begin(), expect.end()), plan.imports[t]) << "thread " << t;
+    }
+  }
+  // The determinism test's claim: some shared sum passes through two partial sums.
+  EXPECT_TRUE(three_threads_in_one_sum);
+}
+
+TEST(ThreadPlan, ATeamSmallerThanPlannedGathersEveryParticle) {
+  System a = packing(), b = packing();
+  a.compute_forces(0.0);
+  // Inside an active parallel region (nesting off) the engine's own region
+  // gets a team of one, while the plan is made for the four threads asked for.
+  for (std::size_t i = 0; i < b.particles.size(); ++i)  // (what initialize() left must not count)
+    b.particles.force[i] = b.particles.torque[i] = Vec3::Constant(std::nan(""));
+  omp_set_max_active_levels(1);
+  bool nested_team_of_one = false;
+#pragma omp parallel num_threads(2)
+  if (omp_get_thread_num() == 0) {
+    omp_set_num_threads(4);
+    nested_team_of_one = omp_get_active_level() == 1 && omp_get_max_threads() == 4;
+    b.compute_forces(0.0);
+  }
+  omp_set_num_threads(1);
+  ASSERT_TRUE(nested_team_of_one);
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    EXPECT_EQ(std::memcmp(a.particles.force[i].data(), b.particles.force[i].data(), sizeof(Vec3)), 0) << i;
+    EXPECT_EQ(std::memcmp(a.particles.torque[i].data(), b.particles.torque[i].data(), sizeof(Vec3)), 0) << i;
+  }
+  double total = 0.0;
+  for (const Vec3& f : a.particles.force) total += f.norm();
+  EXPECT_GT(total, 0.0);
+}
+
+}  // namespace
+}  // namespace qs::test
