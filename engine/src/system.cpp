@@ -363,10 +363,11 @@ bool System::compute_pair_forces(double history_dt) {
     for (std::size_t q = 0; q < k; ++q) {
       const std::uint32_t c = t.c[q];
       t.touched[q] = nl.touching[c];
-      t.h.load(q, nl.touching[c] ? nl.state[c] : kFresh);
+      t.h.load<Tangential::has_branch_state>(q, nl.touching[c] ? nl.state[c] : kFresh);
     }
-    // Stage 3: rotate the stored spring (and branch axis) into the current
-    // contact plane, and turn it with the pair's mean spin about the normal
+    // Stage 3: rotate the stored spring (and the branch axis, for a law with
+    // one) into the current contact plane, and turn it with the pair's mean
+    // spin about the normal
     // (the twist part of a rigid rotation, as in YADE's ScGeom: without it a
     // pair spinning rigidly about n would see its tangential force fixed in
     // space; the first-order rotation is then rescaled to the old magnitude).
@@ -386,12 +387,14 @@ bool System::compute_pair_forces(double history_dt) {
       hb.tx[q] = rotate ? (t_new > 0.0 ? rx * t_scale : rx) : tx;
       hb.ty[q] = rotate ? (t_new > 0.0 ? ry * t_scale : ry) : ty;
       hb.tz[q] = rotate ? (t_new > 0.0 ? rz * t_scale : rz) : tz;
-      const double ex = hb.ex[q], ey = hb.ey[q], ez = hb.ez[q];
-      double ax, ay, az, e_norm;
-      project_and_twist(nx, ny, nz, twist, ex, ey, ez, ax, ay, az, e_norm);
-      hb.ex[q] = rotate ? (e_norm > 0.0 ? ax / e_norm : ax) : ex;
-      hb.ey[q] = rotate ? (e_norm > 0.0 ? ay / e_norm : ay) : ey;
-      hb.ez[q] = rotate ? (e_norm > 0.0 ? az / e_norm : az) : ez;
+      if constexpr (Tangential::has_branch_state) {
+        const double ex = hb.ex[q], ey = hb.ey[q], ez = hb.ez[q];
+        double ax, ay, az, e_norm;
+        project_and_twist(nx, ny, nz, twist, ex, ey, ez, ax, ay, az, e_norm);
+        hb.ex[q] = rotate ? (e_norm > 0.0 ? ax / e_norm : ax) : ex;
+        hb.ey[q] = rotate ? (e_norm > 0.0 ? ay / e_norm : ay) : ey;
+        hb.ez[q] = rotate ? (e_norm > 0.0 ? az / e_norm : az) : ez;
+      }
       hb.dx[q] = t.vtx[q] * history_dt;
       hb.dy[q] = t.vty[q] * history_dt;
       hb.dz[q] = t.vtz[q] * history_dt;
@@ -420,7 +423,7 @@ bool System::compute_pair_forces(double history_dt) {
     for (std::size_t q = 0; q < k; ++q) {
       const std::uint32_t c = t.c[q];
       ContactState& st = nl.state[c];
-      hb.store(q, st);
+      hb.store<Tangential::has_branch_state>(q, st);
       nl.touching[c] = 1;
       pair_force[c] = Vec3(t.fx[q], t.fy[q], t.fz[q]);
       pair_normal[c] = Vec3(t.nx[q], t.ny[q], t.nz[q]);

@@ -24,7 +24,6 @@ void ThreadPlan::build(const NeighborList& nl, std::size_t n_particles, std::siz
 
   // A thread's pairs touch its own particles and, as `second`, later ones.
   std::vector<std::uint32_t> first_thread(n_particles, kNotShared);
-  imports.assign(threads_, {});
   for (std::size_t t = 0; t < threads_; ++t) {
     const std::size_t own_end = particle_start_[t + 1];
     for (std::size_t c = pair_start_[t]; c < pair_start_[t + 1]; ++c) {
@@ -32,10 +31,6 @@ void ThreadPlan::build(const NeighborList& nl, std::size_t n_particles, std::siz
       if (j < own_end || first_thread[j] != kNotShared) continue;
       first_thread[j] = static_cast<std::uint32_t>(t);
     }
-    for (std::size_t c = pair_start_[t]; c < pair_start_[t + 1]; ++c)
-      if (nl.second[c] >= own_end) imports[t].push_back(nl.second[c]);
-    std::sort(imports[t].begin(), imports[t].end());
-    imports[t].erase(std::unique(imports[t].begin(), imports[t].end()), imports[t].end());
   }
 
   slot.assign(n_particles, kNotShared);

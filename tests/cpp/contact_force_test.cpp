@@ -158,6 +158,42 @@ TEST(ContactPipelineBits, SameBitsAsTheEigenExpressionWithAFullVelocityGradient)
   EXPECT_EQ(compared, 300);
 }
 
+// The no-slip law neither reads nor changes the Mindlin-Deresiewicz branch
+// memory (axis, T*, T**, mode), so the pipeline leaves it as it was (a
+// sample prepared under one law and sheared under the other keeps it);
+// under Mindlin-Deresiewicz the axis turns with the contact plane.
+TEST(ContactPipelineHistory, NoSlipLeavesTheBranchMemoryAsItWas) {
+  const double beta = 0.05, mu = 0.5, r = 0.15e-3;
+  const Material mat = glass(mu, beta, 5e12);
+  const double dt = 0.2 * rayleigh(mat, r);
+  for (TangentialLaw law : {TangentialLaw::mindlin_noslip, TangentialLaw::mindlin_deresiewicz}) {
+    System s = two_spheres(mat, law, r, 1.2 * r, -2e-3 * r, 14.0 * r, dt);
+    s.particles.u[1] = Vec3(0.0, 1e-6, 0.0);
+    s.particles.omega[0] = Vec3(3e-3, 0.0, 0.0) / r;  // turns the contact plane's directions
+    s.neighbors.build(s.particles, s.cell);
+    s.compute_forces(dt);
+    const long pc = find_pair(s, 0, 1);
+    ASSERT_GE(pc, 0);
+    ContactState& st = s.neighbors.state[pc];
+    const Vec3 n = s.pair_normal[pc];
+    const Vec3 axis = (Vec3(0.3, -0.7, 0.2) - Vec3(0.3, -0.7, 0.2).dot(n) * n).normalized();
+    st.axis = axis;
+    st.t_star = 1e-9;
+    st.t_2star = -2e-9;
+    st.mode = 2;
+    for (int k = 0; k < 20; ++k) s.compute_forces(dt);
+    if (law == TangentialLaw::mindlin_noslip) {
+      EXPECT_EQ(st.axis, axis);
+      EXPECT_EQ(st.t_star, 1e-9);
+      EXPECT_EQ(st.t_2star, -2e-9);
+      EXPECT_EQ(st.mode, 2);
+    } else {
+      EXPECT_GT((st.axis - axis).norm(), 1e-6) << "the axis should have turned";
+    }
+    EXPECT_GT(st.tangential_force.norm(), 0.0);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Laws, ContactPipeline,
                          ::testing::Values(Case{TangentialLaw::mindlin_noslip, 1.0, false},
                                            Case{TangentialLaw::mindlin_deresiewicz, 1.0, false},

@@ -1,6 +1,6 @@
 // The thread plan against its definition, recomputed here by brute force
 // from the pairs: ranges, which particles are shared, where each shared sum
-// starts and resumes, what each thread reads of the others'. And the one
+// starts and resumes. And the one
 // path no thread count reaches: a team smaller than planned.
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -92,13 +92,6 @@ TEST(ThreadPlan, MatchesItsDefinitionForEveryTeamSize) {
       EXPECT_GT(shared, 0u);
     }
 
-    // Imports: the other threads' particles a thread's pairs read.
-    for (std::size_t t = 0; t < threads; ++t) {
-      std::set<std::uint32_t> expect;
-      for (std::size_t c = plan.pairs(t).begin; c < plan.pairs(t).end; ++c)
-        if (owner_of(plan, nl.second[c]) != t) expect.insert(nl.second[c]);
-      EXPECT_EQ(std::vector<std::uint32_t>(expect.begin(), expect.end()), plan.imports[t]) << "thread " << t;
-    }
   }
   // The determinism test's claim: some shared sum passes through two partial sums.
   EXPECT_TRUE(three_threads_in_one_sum);

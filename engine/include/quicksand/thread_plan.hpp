@@ -45,8 +45,6 @@ class ThreadPlan {
   // The slots of the shared particles in thread t's particle range:
   // [shared_start[t], shared_start[t + 1]) (slots follow particle order).
   std::vector<std::size_t> shared_start;
-  // Per thread: the other threads' particles its pairs read.
-  std::vector<std::vector<std::uint32_t>> imports;
 
  private:
   std::vector<std::size_t> particle_start_, pair_start_;

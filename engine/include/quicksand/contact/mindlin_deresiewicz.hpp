@@ -80,6 +80,7 @@ inline double cube_root_unit(double x) {
 
 struct MindlinDeresiewicz {
   static constexpr const char* name = "mindlin_deresiewicz";
+  static constexpr bool has_branch_state = true;  // the branch memory (ContactState::axis, T*, T**, mode)
   static constexpr double kLoading = 0, kUnloading = 1, kReloading = 2;  // HistoryBlock::mode
 
   // The first n contacts of the block, as SIMD loops: every branch of the

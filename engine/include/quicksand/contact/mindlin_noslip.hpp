@@ -13,6 +13,7 @@ namespace qs {
 QUICKSAND_SIMD_BEGIN
 struct MindlinNoSlip {
   static constexpr const char* name = "mindlin_noslip";
+  static constexpr bool has_branch_state = false;  // the law neither reads nor changes the branch memory (ContactState::axis, T*, T**, mode)
   // The first n contacts of the block (stiffness = 8 G* a; normal_force =
   // elastic Hertz N). Vector arithmetic in Eigen's order (norm: sqrt((x0 x0 +
   // x1 x1) + x2 x2)), the bits of the single-contact expression.
