@@ -80,9 +80,12 @@ int bench_command(const BenchOptions& o) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const Coordination c = coordination(s);
   const double n = static_cast<double>(s.particles.size());
-  std::printf("particles %zu  threads %d  steps %lld  contacts %zu  pairs %zu  list builds %llu  tangential %s\n",
-              s.particles.size(), omp_get_max_threads(), static_cast<long long>(o.steps), c.contacts,
-              s.neighbors.size(), static_cast<unsigned long long>(s.neighbors.builds), to_string(s.law));
+  std::printf(
+      "particles %zu  threads %d  steps %lld  contacts %zu  pairs %zu  candidates %zu  list builds %llu  "
+      "refreshes %llu  tangential %s\n",
+      s.particles.size(), omp_get_max_threads(), static_cast<long long>(o.steps), c.contacts, s.neighbors.size(),
+      s.neighbors.candidates.size(), static_cast<unsigned long long>(s.neighbors.builds),
+      static_cast<unsigned long long>(s.neighbors.refreshes), to_string(s.law));
   std::printf("ns_per_particle_step %.2f  steps_per_s %.1f  peak_rss_per_particle_bytes %.0f\n",
               secs * 1e9 / (n * static_cast<double>(o.steps)), static_cast<double>(o.steps) / secs,
               std::max(rss_before, peak_rss_kib()) * 1024.0 / n);

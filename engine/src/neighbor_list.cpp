@@ -151,9 +151,9 @@ void NeighborList::build(Particles& p, const Cell& cell) {
   state.swap(new_state);
   touching.swap(new_touching);
   index_members(n);
-  set_reference(p.s, h);
-  ++builds;
   ++layout;
+  set_reference(p, cell, p.s, h);
+  ++builds;
 }
 
 void NeighborList::restore(const Particles& p, const Cell& cell, std::vector<std::uint32_t> i,
@@ -167,7 +167,7 @@ void NeighborList::restore(const Particles& p, const Cell& cell, std::vector<std
   ++layout;
   max_radius_ = p.size() ? p.max_radius() : 0.0;
   index_members(p.size());
-  set_reference(p.s, cell.h());
+  set_reference(p, cell, p.s, cell.h());
 }
 
 void NeighborList::index_members(std::size_t n_particles) {
@@ -185,21 +185,53 @@ void NeighborList::index_members(std::size_t n_particles) {
   }
 }
 
-bool NeighborList::needs_rebuild(const Particles& p, const Cell& cell) const {
-  if (s_build_.size() != p.size()) return true;
+NeighborList::Due NeighborList::due(const Particles& p, const Cell& cell) const {
+  if (s_build_.size() != p.size() || s_refresh_.size() != p.size()) return Due::rebuild;
   // A pair outside the list was at least 2 r_max + skin apart (in reach terms);
   // it can close the skin by fluctuation displacements (2 max|h ds|) and by the
   // affine stretch of the cell since the build (|F - I| times the distance).
+  // The same for a pair that is not a candidate, with the margin for the skin.
   const Mat3& h = cell.h();
-  double max_disp2 = 0.0;
+  double since_build2 = 0.0, since_refresh2 = 0.0;
   // Parallel as the drift that moved them (the same static split): each
-  // thread reads the positions it has just written, none crosses cores.
-#pragma omp parallel for schedule(static) reduction(max : max_disp2)
-  for (std::size_t i = 0; i < p.size(); ++i)
-    max_disp2 = std::max(max_disp2, (h * (p.s[i] - s_build_[i])).squaredNorm());
-  const Mat3 stretch = h * h_build_inverse_ - Mat3::Identity();
-  const double affine = stretch.norm() * (2.0 * max_radius_ + skin);
-  return 2.0 * std::sqrt(max_disp2) + affine >= skin;
+  // thread reads the positions it has mostly just written.
+#pragma omp parallel for schedule(static) reduction(max : since_build2, since_refresh2)
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    since_build2 = std::max(since_build2, (h * (p.s[i] - s_build_[i])).squaredNorm());
+    since_refresh2 = std::max(since_refresh2, (h * (p.s[i] - s_refresh_[i])).squaredNorm());
+  }
+  const double reach = 2.0 * max_radius_ + skin;
+  const double stretch_build = (h * h_build_inverse_ - Mat3::Identity()).norm();
+  if (2.0 * std::sqrt(since_build2) + stretch_build * reach >= skin) return Due::rebuild;
+  const double stretch_refresh = (h * h_refresh_inverse_ - Mat3::Identity()).norm();
+  if (2.0 * std::sqrt(since_refresh2) + stretch_refresh * reach >= refresh_gap_) return Due::refresh;
+  return Due::nothing;
+}
+
+void NeighborList::refresh(const Particles& p, const Cell& cell) {
+  const Mat3& h = cell.h();
+  const double gap = margin();
+  candidates.clear();
+  candidates.reserve(first.size());
+  for (std::size_t c = 0; c < first.size(); ++c) {
+    const std::uint32_t i = first[c], j = second[c];
+    const double reach = p.radius[i] + p.radius[j] + gap;
+    const Vec3 d = h * (p.s[j] + shift[c].cast<double>() - p.s[i]);
+    if (touching[c] || d.squaredNorm() < reach * reach) candidates.push_back(static_cast<std::uint32_t>(c));
+  }
+  candidate_first.resize(candidates.size());
+  candidate_second.resize(candidates.size());
+  candidate_shift.resize(candidates.size());
+  for (std::size_t x = 0; x < candidates.size(); ++x) {
+    candidate_first[x] = first[candidates[x]];
+    candidate_second[x] = second[candidates[x]];
+    candidate_shift[x] = shift[candidates[x]];
+  }
+  s_refresh_ = p.s;
+  refresh_gap_ = gap;
+  h_refresh_ = h;
+  h_refresh_inverse_ = h.inverse();
+  ++refreshes;
 }
 
 }  // namespace qs

@@ -72,7 +72,11 @@ void System::advance(Control& control) {
                 " m): unstable, reduce the time step");
   }
   control.apply(*this);
-  if (neighbors.needs_rebuild(particles, cell)) neighbors.build(particles, cell);
+  const NeighborList::Due due = neighbors.due(particles, cell);
+  if (due == NeighborList::Due::rebuild)
+    neighbors.build(particles, cell);
+  else if (due == NeighborList::Due::refresh)
+    neighbors.refresh(particles, cell);
   compute_forces(dt);
   kick(0.5 * dt);
   ++step;
@@ -212,7 +216,6 @@ bool System::compute_pair_forces(double history_dt) {
   const double g_eff = material.effective_shear_modulus();
   const double mu = material.friction;
   const double beta = material.damping_ratio;
-  const std::size_t m = nl.size();
   // h and L as scalars for the SIMD stages (h d and L d in Eigen's order).
   const MatrixEntries h_entries(h), l_entries(L);
   // A large sample's particles are not in cache, and the second particle of
@@ -222,7 +225,11 @@ bool System::compute_pair_forces(double history_dt) {
   const bool prefetch = p.size() > kPrefetchAbove;
   // One block, as a function of its own: the OpenMP-outlined loop body
   // would not carry this region's SIMD target (quicksand/simd_target.hpp).
-  const auto pair_block = [&](std::size_t c_begin, std::size_t c_end, bool planned, std::size_t tid) {
+  // The pipeline runs over the candidates (NeighborList::candidates): a
+  // block is 64 consecutive candidates, [x_begin, x_end) in that list.
+  const std::uint32_t* candidate = nl.candidates.data();
+  const std::size_t candidates = nl.candidates.size();
+  const auto pair_block = [&](std::size_t x_begin, std::size_t x_end, bool planned, std::size_t tid) {
     TouchingBlock t;
     std::uint32_t apart[kPairBlock];
     std::size_t k = 0, k_apart = 0;
@@ -231,13 +238,15 @@ bool System::compute_pair_forces(double history_dt) {
     // pairs sorted into two lists without a branch: touching or not is a
     // coin toss from pair to pair, and a mispredicted branch per pair cost
     // more than the rest of this stage.
-    const std::size_t pairs = c_end - c_begin;
+    const std::size_t pairs = x_end - x_begin;
     const double* s_all = p.s.data()->data();
-    const int* shift_all = nl.shift.data()->data();
+    const int* shift_all = nl.candidate_shift.data()->data() + 3 * x_begin;
+    const std::uint32_t* first_all = nl.candidate_first.data() + x_begin;
+    const std::uint32_t* second_all = nl.candidate_second.data() + x_begin;
     double dx[kPairBlock], dy[kPairBlock], dz[kPairBlock], dist2[kPairBlock], touching[kPairBlock];
     if (prefetch)
-      for (std::size_t c = c_begin; c < c_end && c + kPrefetchPairs < m; ++c) {
-        const std::uint32_t ahead = nl.second[c + kPrefetchPairs];
+      for (std::size_t x = x_begin; x < x_end && x + kPrefetchPairs < candidates; ++x) {
+        const std::uint32_t ahead = nl.candidate_second[x + kPrefetchPairs];
         __builtin_prefetch(&p.s[ahead]);
         __builtin_prefetch(&p.radius[ahead]);
         __builtin_prefetch(&p.u[ahead]);
@@ -246,11 +255,10 @@ bool System::compute_pair_forces(double history_dt) {
       }
 #pragma omp simd
     for (std::size_t q = 0; q < pairs; ++q) {
-      const std::size_t c = c_begin + q;
-      const std::size_t i = nl.first[c], j = nl.second[c];
-      const double x0 = (s_all[3 * j] + shift_all[3 * c]) - s_all[3 * i];
-      const double x1 = (s_all[3 * j + 1] + shift_all[3 * c + 1]) - s_all[3 * i + 1];
-      const double x2 = (s_all[3 * j + 2] + shift_all[3 * c + 2]) - s_all[3 * i + 2];
+      const std::size_t i = first_all[q], j = second_all[q];
+      const double x0 = (s_all[3 * j] + shift_all[3 * q]) - s_all[3 * i];
+      const double x1 = (s_all[3 * j + 1] + shift_all[3 * q + 1]) - s_all[3 * i + 1];
+      const double x2 = (s_all[3 * j + 2] + shift_all[3 * q + 2]) - s_all[3 * i + 2];
       double d0, d1, d2;
       h_entries.apply(x0, x1, x2, d0, d1, d2);
       const double rsum = p.radius[i] + p.radius[j];
@@ -262,15 +270,15 @@ bool System::compute_pair_forces(double history_dt) {
       touching[q] = r2 < rsum * rsum ? 1.0 : 0.0;
     }
     for (std::size_t q = 0; q < pairs; ++q) {
-      const std::size_t c = c_begin + q;
-      t.c[k] = static_cast<std::uint32_t>(c);
-      t.i[k] = nl.first[c];
-      t.j[k] = nl.second[c];
+      const std::uint32_t c = candidate[x_begin + q];
+      t.c[k] = c;
+      t.i[k] = first_all[q];
+      t.j[k] = second_all[q];
       t.dx[k] = dx[q];
       t.dy[k] = dy[q];
       t.dz[k] = dz[q];
       t.dist2[k] = dist2[q];
-      apart[k_apart] = static_cast<std::uint32_t>(c);
+      apart[k_apart] = c;
       const bool touches = touching[q] != 0.0;
       k += touches;
       k_apart += !touches;
@@ -510,9 +518,15 @@ bool System::compute_pair_forces(double history_dt) {
           partial_torque_[slot].setZero();
         }
     }
-    const ThreadRange pairs = planned ? plan.pairs(tid) : even_range(m, threads, tid);
-    for (std::size_t c = pairs.begin; c < pairs.end; c += kPairBlock)
-      pair_block(c, std::min(pairs.end, c + kPairBlock), planned, tid);
+    // This thread's candidates: those among its pairs.
+    ThreadRange mine = even_range(candidates, threads, tid);
+    if (planned) {
+      const ThreadRange pairs = plan.pairs(tid);
+      mine.begin = static_cast<std::size_t>(std::lower_bound(candidate, candidate + candidates, pairs.begin) - candidate);
+      mine.end = static_cast<std::size_t>(std::lower_bound(candidate, candidate + candidates, pairs.end) - candidate);
+    }
+    for (std::size_t x = mine.begin; x < mine.end; x += kPairBlock)
+      pair_block(x, std::min(mine.end, x + kPairBlock), planned, tid);
     if (planned) {
 #pragma omp barrier
       for (std::size_t slot = plan.shared_start[tid]; slot < plan.shared_start[tid + 1]; ++slot)

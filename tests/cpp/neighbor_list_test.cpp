@@ -74,6 +74,85 @@ TEST(NeighborList, ContainsEveryTouchingPairUnderShearAndStretch) {
   EXPECT_GT(max_touching, 100);
 }
 
+// The step computes only the candidates: after every step of a lively
+// sheared packing, every pair of the list that touches is one, and the
+// candidates are the list's pairs in order with their indices alongside.
+TEST(NeighborList, CandidatesHoldEveryTouchingPairAtEveryStep) {
+  const Material mat = glass(0.5, 0.05, 5e12);
+  PackingSpec ps;
+  ps.nc = 3;
+  ps.v_rms = 1e-4;
+  ps.w_rms = 1e-4 / ps.r;
+  System s = dense_packing(mat, TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  s.initialize();
+  Mat3 L;
+  L << 0.1, 0.6, 0.0, 0.1, -0.05, 0.2, -0.1, 0.0, -0.05;
+  L *= 0.8 / (3000 * s.dt);
+  ConstantGradient control(L);
+  const NeighborList& nl = s.neighbors;
+  std::size_t fewest = nl.size(), touching_checked = 0;
+  for (int k = 1; k <= 3000; ++k) {
+    s.advance(control);
+    std::vector<char> is_candidate(nl.size(), 0);
+    ASSERT_EQ(nl.candidate_first.size(), nl.candidates.size());
+    for (std::size_t x = 0; x < nl.candidates.size(); ++x) {
+      const std::uint32_t c = nl.candidates[x];
+      ASSERT_LT(c, nl.size());
+      if (x > 0) {
+        ASSERT_LT(nl.candidates[x - 1], c) << "step " << k;
+      }
+      ASSERT_EQ(nl.candidate_first[x], nl.first[c]);
+      ASSERT_EQ(nl.candidate_second[x], nl.second[c]);
+      ASSERT_EQ(nl.candidate_shift[x], nl.shift[c]);
+      is_candidate[c] = 1;
+    }
+    for (std::size_t c = 0; c < nl.size(); ++c) {
+      const std::uint32_t i = nl.first[c], j = nl.second[c];
+      const Vec3 d = s.cell.h() * (s.particles.s[j] + nl.shift[c].cast<double>() - s.particles.s[i]);
+      const double rsum = s.particles.radius[i] + s.particles.radius[j];
+      if (d.squaredNorm() >= rsum * rsum) continue;
+      ++touching_checked;
+      ASSERT_TRUE(is_candidate[c]) << "touching pair " << i << "-" << j << " not a candidate at step " << k;
+    }
+    fewest = std::min(fewest, nl.candidates.size());
+  }
+  std::printf("  %llu builds, %llu refreshes, candidates down to %zu of %zu pairs\n",
+              static_cast<unsigned long long>(nl.builds), static_cast<unsigned long long>(nl.refreshes), fewest,
+              nl.size());
+  EXPECT_GT(nl.refreshes, nl.builds + 5) << "too few refreshes between rebuilds to exercise them";
+  EXPECT_LT(fewest, nl.size()) << "the candidates should leave pairs out";
+  EXPECT_GT(touching_checked, 100000u);
+}
+
+// Which pairs are candidates changes no result: refreshing every step gives
+// the same trajectory, bit for bit, as refreshing when due.
+TEST(NeighborList, RefreshingEveryStepGivesTheSameBits) {
+  const Material mat = glass(0.5, 0.05, 5e12);
+  PackingSpec ps;
+  ps.nc = 3;
+  ps.v_rms = 1e-4;
+  ps.w_rms = 1e-4 / ps.r;
+  System lazy = dense_packing(mat, TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  System eager = lazy;
+  lazy.initialize();
+  eager.initialize();
+  Mat3 L = Mat3::Zero();
+  L(0, 1) = 0.05 / (1000 * lazy.dt);
+  ConstantGradient c1(L), c2(L);
+  for (int k = 0; k < 1000; ++k) {
+    lazy.advance(c1);
+    eager.neighbors.refresh(eager.particles, eager.cell);
+    eager.advance(c2);
+  }
+  EXPECT_GT(eager.neighbors.refreshes, lazy.neighbors.refreshes + 900);
+  for (std::size_t i = 0; i < lazy.particles.size(); ++i)
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_EQ(lazy.particles.s[i][a], eager.particles.s[i][a]) << "particle " << i;
+      ASSERT_EQ(lazy.particles.u[i][a], eager.particles.u[i][a]) << "particle " << i;
+      ASSERT_EQ(lazy.particles.omega[i][a], eager.particles.omega[i][a]) << "particle " << i;
+    }
+}
+
 // Rebuilding every step must give the same trajectory as the lazy policy:
 // the contact history is carried over (a lost history would reset T).
 TEST(NeighborList, HistoryCarriedOverRebuildsGivesTheSameTrajectory) {

@@ -26,8 +26,17 @@ class NeighborList {
   // Entry = 2 * pair + (1 if the particle is `second`).
   std::vector<std::uint32_t> member_offset, member_entry;
 
+  // The pairs that can touch before the next refresh, ascending: those that
+  // touched or were within margin() of touching when the list was last
+  // refreshed. The step computes only these; all others are apart and their
+  // results stay zero. (Which pairs are candidates changes no result.)
+  std::vector<std::uint32_t> candidates;
+  // Their first, second and shift, side by side (the step reads them in order).
+  std::vector<std::uint32_t> candidate_first, candidate_second;
+  std::vector<Vec3i> candidate_shift;
+
   double skin = 0.0;
-  std::uint64_t builds = 0;
+  std::uint64_t builds = 0, refreshes = 0;
   // Changes whenever the pairs are renumbered (build, restore): per-pair
   // arrays kept elsewhere are stale then.
   std::uint64_t layout = 0;
@@ -36,8 +45,19 @@ class NeighborList {
 
   // Wrap particles into the cell, rebuild the pairs and carry history over.
   void build(Particles& p, const Cell& cell);
-  // True when some pair not in the list might have come into contact.
-  bool needs_rebuild(const Particles& p, const Cell& cell) const;
+  // What keeps the list valid now: a rebuild when some pair not in the list
+  // might have come into contact, a refresh when some pair that is not a
+  // candidate might have.
+  enum class Due { nothing, refresh, rebuild };
+  Due due(const Particles& p, const Cell& cell) const;
+  bool needs_rebuild(const Particles& p, const Cell& cell) const { return due(p, cell) == Due::rebuild; }
+  // Re-select the candidates from the list at the current positions.
+  void refresh(const Particles& p, const Cell& cell);
+  // A candidate is within this gap of touching: an eighth of the skin (the
+  // reference UTC workload: 10 296 of 14 077 pairs, a refresh every ~80
+  // steps; a quarter left 11 262 and ran slower, a sixteenth 9 488 and
+  // refreshed twice as often for no gain).
+  double margin() const { return 0.125 * skin; }
   // Recreate the list with the given pairs (e.g. from a checkpoint); the
   // build reference is the current state, so no rebuild is due immediately.
   void restore(const Particles& p, const Cell& cell, std::vector<std::uint32_t> i,
@@ -46,18 +66,22 @@ class NeighborList {
 
   const std::vector<Vec3>& reference_positions() const { return s_build_; }
   const Mat3& reference_h() const { return h_build_; }
-  void set_reference(const std::vector<Vec3>& s, const Mat3& h) {
+  // (Also refreshes the candidates, which must be chosen with the list's
+  // pairs from positions at least as recent.)
+  void set_reference(const Particles& p, const Cell& cell, const std::vector<Vec3>& s, const Mat3& h) {
     s_build_ = s;
     h_build_ = h;
     h_build_inverse_ = h.inverse();
+    refresh(p, cell);
   }
 
  private:
   void index_members(std::size_t n_particles);
-  std::vector<Vec3> s_build_;
-  Mat3 h_build_ = Mat3::Identity();
-  Mat3 h_build_inverse_ = Mat3::Identity();
+  std::vector<Vec3> s_build_, s_refresh_;
+  Mat3 h_build_ = Mat3::Identity(), h_refresh_ = Mat3::Identity();
+  Mat3 h_build_inverse_ = Mat3::Identity(), h_refresh_inverse_ = Mat3::Identity();
   double max_radius_ = 0.0;
+  double refresh_gap_ = 0.0;  // the margin the candidates were chosen with
 };
 
 }  // namespace qs

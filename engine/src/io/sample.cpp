@@ -232,7 +232,7 @@ bool read_state(hid_t group, System& s) {
   for (std::size_t i = 0; i < n; ++i)
     if (!inside_cell(reference[i]))
       throw Error("sample: contacts/reference_position row " + std::to_string(i) + " lies outside the cell");
-  nl.set_reference(reference, read_cell(group, "contacts/reference_h").h());
+  nl.set_reference(p, s.cell, reference, read_cell(group, "contacts/reference_h").h());
   return true;
 }
 
