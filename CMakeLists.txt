@@ -25,6 +25,11 @@ add_compile_options(-ffp-contract=off)
 # whose result a select then drops (the contact laws' branches as SIMD
 # selects): vectorisable; the results are the same.
 add_compile_options(-fno-math-errno -fno-trapping-math)
+# Loops start on 32-byte boundaries: the contact pipeline's speed otherwise
+# moved by ~4 % with unrelated code changes that only shifted where its loops
+# landed (an A/B of the same source with and without dead code: 100.2 vs
+# 97.1 ns per particle-step; with this flag 97.3).
+add_compile_options(-falign-loops=32)
 if(QUICKSAND_NATIVE)
   add_compile_options(-march=native)
 endif()

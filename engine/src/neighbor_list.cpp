@@ -185,21 +185,12 @@ void NeighborList::index_members(std::size_t n_particles) {
   }
 }
 
-NeighborList::Due NeighborList::due(const Particles& p, const Cell& cell) const {
-  if (s_build_.size() != p.size() || s_refresh_.size() != p.size()) return Due::rebuild;
+NeighborList::Due NeighborList::due_after(double since_build2, double since_refresh2, const Cell& cell) const {
   // A pair outside the list was at least 2 r_max + skin apart (in reach terms);
   // it can close the skin by fluctuation displacements (2 max|h ds|) and by the
   // affine stretch of the cell since the build (|F - I| times the distance).
   // The same for a pair that is not a candidate, with the margin for the skin.
   const Mat3& h = cell.h();
-  double since_build2 = 0.0, since_refresh2 = 0.0;
-  // Parallel as the drift that moved them (the same static split): each
-  // thread reads the positions it has mostly just written.
-#pragma omp parallel for schedule(static) reduction(max : since_build2, since_refresh2)
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    since_build2 = std::max(since_build2, (h * (p.s[i] - s_build_[i])).squaredNorm());
-    since_refresh2 = std::max(since_refresh2, (h * (p.s[i] - s_refresh_[i])).squaredNorm());
-  }
   const double reach = 2.0 * max_radius_ + skin;
   const double stretch_build = (h * h_build_inverse_ - Mat3::Identity()).norm();
   if (2.0 * std::sqrt(since_build2) + stretch_build * reach >= skin) return Due::rebuild;

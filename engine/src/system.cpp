@@ -32,31 +32,52 @@ void System::initialize(bool state_restored) {
   compute_forces(0.0);
 }
 
+namespace {
+// One particle's half kick; returns its new velocity (kept in registers by
+// the caller: reloading what was just stored stalls).
+inline Vec3 half_kick(Particles& p, std::size_t i, double half_dt) {
+  const Vec3 u = p.u[i] + half_dt * p.inv_mass[i] * p.force[i];
+  p.u[i] = u;
+  p.omega[i] += half_dt * p.inv_inertia[i] * p.torque[i];
+  return u;
+}
+}  // namespace
+
 void System::kick(double half_dt) {
   Particles& p = particles;
 #pragma omp parallel
   {
     const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
-    for (std::size_t i = mine.begin; i < mine.end; ++i) {
-      p.u[i] += half_dt * p.inv_mass[i] * p.force[i];
-      p.omega[i] += half_dt * p.inv_inertia[i] * p.torque[i];
-    }
+    for (std::size_t i = mine.begin; i < mine.end; ++i) half_kick(p, i, half_dt);
   }
 }
 
 void System::advance(Control& control) {
-  kick(0.5 * dt);
-  // Drift the fluctuation: ds/dt = h^-1 u (the mean field moves with h).
+  // The drift moves with the cell of the step's start (ds/dt = h^-1 u: the
+  // mean field moves with h); the control then sets the cell of the step's
+  // end (it reads the last forces and the cell, never positions), so that
+  // one pass over the particles can kick, drift and measure how far they
+  // moved since the list was built and since its candidates were chosen.
   const Mat3 h_inv = cell.h_inverse();
+  control.apply(*this);
   const std::size_t n = particles.size();
   Particles& p = particles;
-  double max_speed2 = 0.0;
-#pragma omp parallel reduction(max : max_speed2)
+  const bool tracked = neighbors.tracks(p);
+  const Mat3 h = cell.h();
+  const Vec3* s_build = tracked ? neighbors.reference_positions().data() : nullptr;
+  const Vec3* s_refresh = tracked ? neighbors.refresh_positions().data() : nullptr;
+  double max_speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
+#pragma omp parallel reduction(max : max_speed2, since_build2, since_refresh2)
   {
     const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
     for (std::size_t i = mine.begin; i < mine.end; ++i) {
-      p.s[i] += dt * (h_inv * p.u[i]);
-      max_speed2 = std::max(max_speed2, p.u[i].squaredNorm());
+      const Vec3 u = half_kick(p, i, 0.5 * dt);
+      const Vec3 s_new = p.s[i] + dt * (h_inv * u);
+      p.s[i] = s_new;
+      max_speed2 = std::max(max_speed2, u.squaredNorm());
+      if (!tracked) continue;
+      since_build2 = std::max(since_build2, (h * (s_new - s_build[i])).squaredNorm());
+      since_refresh2 = std::max(since_refresh2, (h * (s_new - s_refresh[i])).squaredNorm());
     }
   }
   // Sanity guard: a particle that jumps a whole skin in one step means dt is
@@ -71,8 +92,8 @@ void System::advance(Control& control) {
                 ", more than the Verlet skin (" + std::to_string(neighbors.skin) +
                 " m): unstable, reduce the time step");
   }
-  control.apply(*this);
-  const NeighborList::Due due = neighbors.due(particles, cell);
+  const NeighborList::Due due =
+      tracked ? neighbors.due_after(since_build2, since_refresh2, cell) : NeighborList::Due::rebuild;
   if (due == NeighborList::Due::rebuild)
     neighbors.build(particles, cell);
   else if (due == NeighborList::Due::refresh)

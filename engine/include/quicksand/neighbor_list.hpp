@@ -47,10 +47,12 @@ class NeighborList {
   void build(Particles& p, const Cell& cell);
   // What keeps the list valid now: a rebuild when some pair not in the list
   // might have come into contact, a refresh when some pair that is not a
-  // candidate might have.
+  // candidate might have. From the largest squared displacements
+  // |h (s - s_ref)|^2 since the build and since the refresh (the step
+  // measures them as it drifts the particles); valid when tracks(p).
   enum class Due { nothing, refresh, rebuild };
-  Due due(const Particles& p, const Cell& cell) const;
-  bool needs_rebuild(const Particles& p, const Cell& cell) const { return due(p, cell) == Due::rebuild; }
+  Due due_after(double since_build2, double since_refresh2, const Cell& cell) const;
+  bool tracks(const Particles& p) const { return s_build_.size() == p.size() && s_refresh_.size() == p.size(); }
   // Re-select the candidates from the list at the current positions.
   void refresh(const Particles& p, const Cell& cell);
   // A candidate is within this gap of touching: an eighth of the skin (the
@@ -66,6 +68,7 @@ class NeighborList {
 
   const std::vector<Vec3>& reference_positions() const { return s_build_; }
   const Mat3& reference_h() const { return h_build_; }
+  const std::vector<Vec3>& refresh_positions() const { return s_refresh_; }
   // (Also refreshes the candidates, which must be chosen with the list's
   // pairs from positions at least as recent.)
   void set_reference(const Particles& p, const Cell& cell, const std::vector<Vec3>& s, const Mat3& h) {

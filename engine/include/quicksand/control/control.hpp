@@ -13,8 +13,10 @@ class System;
 class Control {
  public:
   virtual ~Control() = default;
-  // Called once per step after the particles drifted with the old cell:
-  // set L for this step and deform the cell by it.
+  // Called once at the start of each step, before the particles drift with
+  // the step's old cell: set L for this step and deform the cell by it. It
+  // may read the cell and the last force evaluation (contact stress), not
+  // the particles' positions or velocities (the step moves them next).
   virtual void apply(System& system) = 0;
   // For controls with a target (the stress servo): is it reached and held?
   virtual bool converged() const { return false; }
