@@ -48,13 +48,17 @@ int check_all_touching_pairs(const System& s, int step) {
   return touching;
 }
 
-TEST(NeighborList, ContainsEveryTouchingPairUnderShearAndStretch) {
-  const Material mat = glass(0.5, 0.05, 5e12);
+// 108 spheres, lively: contacts open and close, particles rattle.
+System lively_packing() {
   PackingSpec ps;
-  ps.nc = 3;  // 108 spheres
-  ps.v_rms = 1e-4;  // lively: contacts open and close, particles rattle
+  ps.nc = 3;
+  ps.v_rms = 1e-4;
   ps.w_rms = 1e-4 / ps.r;
-  System s = dense_packing(mat, TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  return dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+}
+
+TEST(NeighborList, ContainsEveryTouchingPairUnderShearAndStretch) {
+  System s = lively_packing();
   s.initialize();
   Mat3 L;  // shear, stretch, some spin; traceless part dominates
   L << 0.1, 0.6, 0.0, 0.1, -0.05, 0.2, -0.1, 0.0, -0.05;
@@ -78,12 +82,7 @@ TEST(NeighborList, ContainsEveryTouchingPairUnderShearAndStretch) {
 // sheared packing, every pair of the list that touches is one, and the
 // candidates are the list's pairs in order with their indices alongside.
 TEST(NeighborList, CandidatesHoldEveryTouchingPairAtEveryStep) {
-  const Material mat = glass(0.5, 0.05, 5e12);
-  PackingSpec ps;
-  ps.nc = 3;
-  ps.v_rms = 1e-4;
-  ps.w_rms = 1e-4 / ps.r;
-  System s = dense_packing(mat, TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  System s = lively_packing();
   s.initialize();
   Mat3 L;
   L << 0.1, 0.6, 0.0, 0.1, -0.05, 0.2, -0.1, 0.0, -0.05;
@@ -127,12 +126,7 @@ TEST(NeighborList, CandidatesHoldEveryTouchingPairAtEveryStep) {
 // Which pairs are candidates changes no result: refreshing every step gives
 // the same trajectory, bit for bit, as refreshing when due.
 TEST(NeighborList, RefreshingEveryStepGivesTheSameBits) {
-  const Material mat = glass(0.5, 0.05, 5e12);
-  PackingSpec ps;
-  ps.nc = 3;
-  ps.v_rms = 1e-4;
-  ps.w_rms = 1e-4 / ps.r;
-  System lazy = dense_packing(mat, TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  System lazy = lively_packing();
   System eager = lazy;
   lazy.initialize();
   eager.initialize();
