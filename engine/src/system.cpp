@@ -134,7 +134,6 @@ void System::compute_forces(double history_dt) {
   if (pair_layout_ != neighbors.layout || pair_force.size() != neighbors.size()) {
     const std::size_t m = neighbors.size();
     pair_force.assign(m, Vec3::Zero());
-    pair_normal.assign(m, Vec3::Zero());
     pair_overlap.assign(m, 0.0);
     pair_moment.assign(m, Vec3::Zero());
     pair_layout_ = neighbors.layout;
@@ -224,6 +223,20 @@ inline void project_and_twist(double nx, double ny, double nz, double twist, dou
   norm = std::sqrt((r0 * r0 + r1 * r1) + r2 * r2);
 }
 }  // namespace
+
+// The pair kernel's unit normal, recomputed with its operations in its
+// order (stages 1 and 2), so it is the same bits; zero for a pair apart.
+Vec3 System::contact_normal(std::size_t c) const {
+  const NeighborList& nl = neighbors;
+  if (!nl.touching[c]) return Vec3::Zero();
+  const Vec3& si = particles.s[nl.first[c]];
+  const Vec3& sj = particles.s[nl.second[c]];
+  const Vec3i& k = nl.shift[c];
+  double d0, d1, d2;
+  MatrixEntries(cell.h()).apply((sj[0] + k[0]) - si[0], (sj[1] + k[1]) - si[1], (sj[2] + k[2]) - si[2], d0, d1, d2);
+  const double dist = std::sqrt((d0 * d0 + d1 * d1) + d2 * d2);
+  return Vec3(d0 / dist, d1 / dist, d2 / dist);
+}
 
 QUICKSAND_SIMD_BEGIN
 template <class Tangential>
@@ -322,7 +335,6 @@ bool System::compute_pair_forces(double history_dt) {
       pair_force[c].setZero();
       pair_moment[c].setZero();
       pair_overlap[c] = 0.0;
-      pair_normal[c].setZero();
     }
     // The touching pairs' particle data, side by side for the next stage.
     for (std::size_t q = 0; q < k; ++q) {
@@ -455,7 +467,6 @@ bool System::compute_pair_forces(double history_dt) {
       hb.store<Tangential::has_branch_state>(q, st);
       nl.touching[c] = 1;
       pair_force[c] = Vec3(t.fx[q], t.fy[q], t.fz[q]);
-      pair_normal[c] = Vec3(t.nx[q], t.ny[q], t.nz[q]);
       pair_overlap[c] = t.overlap[q];
       pair_moment[c] = Vec3(t.mx[q], t.my[q], t.mz[q]);
     }

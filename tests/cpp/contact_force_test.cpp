@@ -91,7 +91,7 @@ TEST_P(ContactPipeline, ForcesAndTorquesMatchTheFormulas) {
   EXPECT_LT((s.particles.torque[0] - e.torque_0).norm(), 1e-12 * tscale);
   EXPECT_LT((s.particles.torque[1] - e.torque_1).norm(), 1e-12 * tscale);
   // The tangential part must be non-trivial for the test to mean something.
-  const Vec3 nn = s.pair_normal[pc];
+  const Vec3 nn = s.contact_normal(pc);
   EXPECT_GT((e.force_on_0 - e.force_on_0.dot(nn) * nn).norm(), 1e-3 * scale);
 }
 
@@ -175,7 +175,7 @@ TEST(ContactPipelineHistory, NoSlipLeavesTheBranchMemoryAsItWas) {
     const long pc = find_pair(s, 0, 1);
     ASSERT_GE(pc, 0);
     ContactState& st = s.neighbors.state[pc];
-    const Vec3 n = s.pair_normal[pc];
+    const Vec3 n = s.contact_normal(pc);
     const Vec3 axis = (Vec3(0.3, -0.7, 0.2) - Vec3(0.3, -0.7, 0.2).dot(n) * n).normalized();
     st.axis = axis;
     st.t_star = 1e-9;

@@ -48,7 +48,7 @@ ImpactResult head_on(const Material& mat, double radius, double v, double raylei
       r.max_overlap = std::max(r.max_overlap, ov);
       const long c = find_pair(s, 0, 1);
       EXPECT_GE(c, 0);
-      const Vec3 n = s.pair_normal[c];
+      const Vec3 n = s.contact_normal(c);
       const double push = s.pair_force[c].dot(n);
       r.max_normal_push = std::max(r.max_normal_push, push);
       if (push == 0.0) r.clipped = true;

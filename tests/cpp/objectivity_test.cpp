@@ -49,7 +49,7 @@ TEST_P(RigidRotation, ContactForceRotatesWithThePair) {
   s.compute_forces(0.0);
   const Vec3 F0 = s.pair_force[c];
   const Vec3 T0 = s.neighbors.state[c].tangential_force;
-  const Vec3 n0 = s.pair_normal[c];
+  const Vec3 n0 = s.contact_normal(c);
   ASSERT_GT(T0.norm(), 0.3 * mat.friction * N0);
   ASSERT_LT(T0.norm(), 0.6 * mat.friction * N0);
   ASSERT_FALSE(s.neighbors.state[c].sliding);
@@ -87,7 +87,7 @@ TEST_P(RigidRotation, ContactForceRotatesWithThePair) {
   // of a quarter turn leave O(Theta * dtheta) ~ 1e-4, allow 1e-3.
   EXPECT_LT(dir_err, 1e-3) << "tangential force did not rotate with the pair";
   EXPECT_LT(f_err, 1e-3);
-  EXPECT_NEAR((s.pair_normal[c] - R * n0).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((s.contact_normal(c) - R * n0).norm(), 0.0, 1e-9);
   EXPECT_FALSE(s.neighbors.state[c].sliding);
 }
 
@@ -123,7 +123,7 @@ TEST(RigidRotation, DeresiewiczBranchAxisRotatesWithThePair) {
     s.compute_forces(dt);
   }
   // Quarter turn about the normal.
-  const Vec3 axis = s.pair_normal[c];
+  const Vec3 axis = s.contact_normal(c);
   const Vec3 x0[2] = {s.cell.to_cartesian(s.particles.s[0]), s.cell.to_cartesian(s.particles.s[1])};
   const Vec3 centre = 0.5 * (x0[0] + x0[1]);
   const int steps = 20000;

@@ -37,7 +37,6 @@ class System {
 
   // Per-pair results of the last force evaluation.
   std::vector<Vec3> pair_force;   // total contact force on `first` (N)
-  std::vector<Vec3> pair_normal;  // unit normal from first to second
   std::vector<double> pair_overlap;
   std::vector<Vec3> pair_moment;  // n x T (arm-free torque direction on first)
 
@@ -50,6 +49,11 @@ class System {
   // history_dt scales the tangential displacement increment: dt in a step,
   // 0 when only re-evaluating the forces of a given state.
   void compute_forces(double history_dt);
+
+  // Unit normal from first to second of pair c as the last force
+  // evaluation had it (zero for a pair apart): recomputed from the
+  // positions, which the step does not move after it.
+  Vec3 contact_normal(std::size_t c) const;
 
   double kinetic_energy() const;       // of the fluctuations, translation + rotation
   double elastic_energy() const;       // Hertz normal energy of all contacts

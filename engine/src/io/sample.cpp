@@ -78,7 +78,9 @@ void write_state(hid_t group, const System& s, const std::string& config_text) {
     h5::write_int8s(g, "sliding", sliding.data(), {m});
     h5::write_int8s(g, "touching", touching.data(), {m});
     h5::write_vec3s(g, "force", s.pair_force);
-    h5::write_vec3s(g, "normal", s.pair_normal);
+    std::vector<Vec3> normal(m);
+    for (std::size_t c = 0; c < m; ++c) normal[c] = s.contact_normal(c);
+    h5::write_vec3s(g, "normal", normal);
     h5::write_doubles(g, "overlap", s.pair_overlap.data(), {m});
     h5::write_vec3s(g, "moment", s.pair_moment);
     h5::write_attr(g, "skin", nl.skin);
@@ -223,7 +225,7 @@ bool read_state(hid_t group, System& s) {
   if (!h5::exists(group, "contacts/force") || !exact) return false;
   // The full state: pair results, particle forces and the list's reference.
   s.pair_force = h5::read_vec3s(group, "contacts/force", m);
-  s.pair_normal = h5::read_vec3s(group, "contacts/normal", m);
+  h5::read_vec3s(group, "contacts/normal", m);  // checked; the engine recomputes normals from the positions
   s.pair_overlap = h5::read_doubles(group, "contacts/overlap", {m});
   s.pair_moment = h5::read_vec3s(group, "contacts/moment", m);
   p.force = h5::read_vec3s(group, "particles/force", n);

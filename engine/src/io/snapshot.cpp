@@ -36,7 +36,7 @@ Snapshot take_snapshot(const System& s, double eps_dev, double rf) {
     const std::uint32_t i = nl.first[c], j = nl.second[c];
     snap.pairs.push_back(i);
     snap.pairs.push_back(j);
-    const Vec3 n = s.pair_normal[c];
+    const Vec3 n = s.contact_normal(c);
     snap.branch.push_back(n * (p.radius[i] + p.radius[j] - s.pair_overlap[c]));
     const Vec3& f = s.pair_force[c];
     snap.normal_force.push_back(-f.dot(n));

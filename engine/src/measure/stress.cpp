@@ -16,7 +16,7 @@ Mat3 contact_stress(const System& s) {
     if (s.pair_overlap[c] <= 0.0) continue;
     const double branch = s.particles.radius[nl.first[c]] + s.particles.radius[nl.second[c]];
     // Force on `second` is minus the stored force on `first`.
-    sum.noalias() -= branch * s.pair_normal[c] * s.pair_force[c].transpose();
+    sum.noalias() -= branch * s.contact_normal(c) * s.pair_force[c].transpose();
   }
   return sum / s.cell.volume();
 }
