@@ -152,7 +152,8 @@ void NeighborList::build(Particles& p, const Cell& cell) {
   touching.swap(new_touching);
   index_members(n);
   ++layout;
-  set_reference(p, cell, p.s, h);
+  set_reference(p.s, h);
+  refresh(p, cell);
   ++builds;
 }
 
@@ -167,7 +168,8 @@ void NeighborList::restore(const Particles& p, const Cell& cell, std::vector<std
   ++layout;
   max_radius_ = p.size() ? p.max_radius() : 0.0;
   index_members(p.size());
-  set_reference(p, cell, p.s, cell.h());
+  set_reference(p.s, cell.h());
+  refresh(p, cell);
 }
 
 void NeighborList::index_members(std::size_t n_particles) {

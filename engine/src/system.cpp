@@ -551,12 +551,12 @@ bool System::compute_pair_forces(double history_dt) {
         }
     }
     // This thread's candidates: those among its pairs.
-    ThreadRange mine = even_range(candidates, threads, tid);
-    if (planned) {
-      const ThreadRange pairs = plan.pairs(tid);
-      mine.begin = static_cast<std::size_t>(std::lower_bound(candidate, candidate + candidates, pairs.begin) - candidate);
-      mine.end = static_cast<std::size_t>(std::lower_bound(candidate, candidate + candidates, pairs.end) - candidate);
-    }
+    const auto first_candidate_from = [&](std::size_t c) {
+      return static_cast<std::size_t>(std::lower_bound(candidate, candidate + candidates, c) - candidate);
+    };
+    const ThreadRange mine =
+        planned ? ThreadRange{first_candidate_from(plan.pairs(tid).begin), first_candidate_from(plan.pairs(tid).end)}
+                : even_range(candidates, threads, tid);
     for (std::size_t x = mine.begin; x < mine.end; x += kPairBlock)
       pair_block(x, std::min(mine.end, x + kPairBlock), planned, tid);
     if (planned) {

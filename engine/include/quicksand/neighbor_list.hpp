@@ -61,7 +61,8 @@ class NeighborList {
   // refreshed twice as often for no gain).
   double margin() const { return 0.125 * skin; }
   // Recreate the list with the given pairs (e.g. from a checkpoint); the
-  // build reference is the current state, so no rebuild is due immediately.
+  // build reference and the candidates are those of the current state, so
+  // no rebuild is due immediately.
   void restore(const Particles& p, const Cell& cell, std::vector<std::uint32_t> i,
                std::vector<std::uint32_t> j, std::vector<Vec3i> k,
                std::vector<ContactState> states, std::vector<std::uint8_t> touching_now);
@@ -69,13 +70,10 @@ class NeighborList {
   const std::vector<Vec3>& reference_positions() const { return s_build_; }
   const Mat3& reference_h() const { return h_build_; }
   const std::vector<Vec3>& refresh_positions() const { return s_refresh_; }
-  // (Also refreshes the candidates, which must be chosen with the list's
-  // pairs from positions at least as recent.)
-  void set_reference(const Particles& p, const Cell& cell, const std::vector<Vec3>& s, const Mat3& h) {
+  void set_reference(const std::vector<Vec3>& s, const Mat3& h) {
     s_build_ = s;
     h_build_ = h;
     h_build_inverse_ = h.inverse();
-    refresh(p, cell);
   }
 
  private:

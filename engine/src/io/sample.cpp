@@ -215,13 +215,13 @@ bool read_state(hid_t group, System& s) {
     touching_now[c] = touching[c] != 0;
   }
   NeighborList& nl = s.neighbors;
-  nl.restore(p, s.cell, std::move(first), std::move(second), std::move(k), std::move(st),
-             std::move(touching_now));
   h5::Handle g = h5::open_group(group, "contacts");
-  if (h5::has_attr(g, "skin")) {
+  if (h5::has_attr(g, "skin")) {  // (before the restore, which chooses the candidates with it)
     nl.skin = h5::read_attr_double(g, "skin");
     if (!std::isfinite(nl.skin) || nl.skin < 0) throw Error("sample: attribute contacts/skin must be finite and >= 0");
   }
+  nl.restore(p, s.cell, std::move(first), std::move(second), std::move(k), std::move(st),
+             std::move(touching_now));
   if (!h5::exists(group, "contacts/force") || !exact) return false;
   // The full state: pair results, particle forces and the list's reference.
   s.pair_force = h5::read_vec3s(group, "contacts/force", m);
@@ -234,7 +234,7 @@ bool read_state(hid_t group, System& s) {
   for (std::size_t i = 0; i < n; ++i)
     if (!inside_cell(reference[i]))
       throw Error("sample: contacts/reference_position row " + std::to_string(i) + " lies outside the cell");
-  nl.set_reference(p, s.cell, reference, read_cell(group, "contacts/reference_h").h());
+  nl.set_reference(reference, read_cell(group, "contacts/reference_h").h());
   return true;
 }
 
