@@ -172,7 +172,7 @@ void System::finish_shared(std::size_t slot) {
 // Every contact still sees exactly the same operations in the same order.
 namespace {
 constexpr std::size_t kPrefetchPairs = 24;     // how far ahead (~6 particles' pairs)
-constexpr std::size_t kPrefetchAbove = 65536;  // particles (~13 MB of particle data, beyond L3)
+constexpr std::size_t kPrefetchAbove = 16384;  // particles (~15 MB of particle and pair data)
 // What the stages pass on for the touching pairs of a block, as arrays (one
 // entry per touching pair) so that the arithmetic stages run as SIMD loops:
 // the same operations per contact, several contacts per instruction.
@@ -253,9 +253,12 @@ bool System::compute_pair_forces(double history_dt) {
   // h and L as scalars for the SIMD stages (h d and L d in Eigen's order).
   const MatrixEntries h_entries(h), l_entries(L);
   // A large sample's particles are not in cache, and the second particle of
-  // a pair is a scattered load: fetch it a few pairs ahead. (A sample that
-  // fits in cache runs 4-5 % slower with the extra instructions: 3 600 and
-  // 28 800 spheres did, 230 400 ran 7.5 % and 1 843 200 11 % faster.)
+  // a pair is a scattered load: fetch it a few pairs ahead, with the lines
+  // its force and torque will be added to and its thread-plan slot. (A sample
+  // that fits in cache runs 5 % slower with the extra instructions: 3 600
+  // spheres did; 28 800 ran as fast or, while other tenants loaded the
+  // memory, 11 % faster; 230 400 and 1 843 200 ran 12 % and 6 % faster than
+  // with the second particle's own data alone.)
   const bool prefetch = p.size() > kPrefetchAbove;
   // One block, as a function of its own: the OpenMP-outlined loop body
   // would not carry this region's SIMD target (quicksand/simd_target.hpp).
@@ -286,6 +289,9 @@ bool System::compute_pair_forces(double history_dt) {
         __builtin_prefetch(&p.u[ahead]);
         __builtin_prefetch(&p.omega[ahead]);
         __builtin_prefetch(&p.mass[ahead]);
+        __builtin_prefetch(&p.force[ahead], 1);
+        __builtin_prefetch(&p.torque[ahead], 1);
+        __builtin_prefetch(&plan.slot[ahead]);
       }
 #pragma omp simd
     for (std::size_t q = 0; q < pairs; ++q) {
