@@ -115,8 +115,9 @@ ThreadRange even_range(std::size_t total, std::size_t threads, std::size_t t) {
 
 const ThreadPlan& System::thread_plan() {
   const std::size_t threads = static_cast<std::size_t>(omp_get_max_threads());
-  if (!plan_.fits(neighbors, particles.size(), threads)) {
-    plan_.build(neighbors, particles.size(), threads);
+  const std::vector<double>& shares = balance.shares(threads);
+  if (!plan_.fits(neighbors, particles.size(), threads) || plan_.shares() != shares) {
+    plan_.build(neighbors, particles.size(), threads, shares);
     partial_force_.assign(plan_.shared_particle.size(), Vec3::Zero());
     partial_torque_.assign(plan_.shared_particle.size(), Vec3::Zero());
   }
@@ -141,7 +142,10 @@ void System::compute_forces(double history_dt) {
   thread_plan();
   const bool planned = law == TangentialLaw::mindlin_noslip ? compute_pair_forces<MindlinNoSlip>(history_dt)
                                                             : compute_pair_forces<MindlinDeresiewicz>(history_dt);
-  if (!planned) gather_all_forces();  // (a team of another size than planned)
+  if (planned)
+    balance.update();
+  else
+    gather_all_forces();  // (a team of another size than planned)
 }
 
 // The rest of each shared particle's sum, from its partial sum on: the
@@ -544,6 +548,7 @@ bool System::compute_pair_forces(double history_dt) {
     const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
     const bool planned = threads == plan.threads();
     if (tid == 0) planned_team = planned;
+    const double started = omp_get_wtime();
     if (planned) {
       const ThreadRange mine = plan.particles(tid);
       for (std::size_t x = mine.begin; x < mine.end; ++x) {
@@ -566,9 +571,14 @@ bool System::compute_pair_forces(double history_dt) {
     for (std::size_t x = mine.begin; x < mine.end; x += kPairBlock)
       pair_block(x, std::min(mine.end, x + kPairBlock), planned, tid);
     if (planned) {
+      // (The time waiting at the barrier is not the thread's work.)
+      const double computed = omp_get_wtime() - started;
 #pragma omp barrier
+      const double finishing = omp_get_wtime();
       for (std::size_t slot = plan.shared_start[tid]; slot < plan.shared_start[tid + 1]; ++slot)
         finish_shared(slot);
+      if (threads > 1)
+        balance.record(tid, plan.pairs(tid).end - plan.pairs(tid).begin, computed + (omp_get_wtime() - finishing));
     }
   }
   return planned_team;

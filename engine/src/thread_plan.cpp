@@ -4,18 +4,25 @@
 
 namespace qs {
 
-void ThreadPlan::build(const NeighborList& nl, std::size_t n_particles, std::size_t threads) {
+void ThreadPlan::build(const NeighborList& nl, std::size_t n_particles, std::size_t threads,
+                       const std::vector<double>& shares) {
   const std::size_t m = nl.size();
   threads_ = std::max<std::size_t>(1, threads);
-  // Particle ranges that give each thread about the same number of pairs
-  // (the pair kernel is ~85 % of a step); a range starts with a particle,
-  // its pairs start with that particle's first pair.
+  shares_ = shares;
+  // Particle ranges that give each thread its share of the pairs (the pair
+  // kernel is ~85 % of a step); a range starts with a particle, its pairs
+  // start with that particle's first pair.
   particle_start_.assign(threads_ + 1, n_particles);
   pair_start_.assign(threads_ + 1, m);
   particle_start_[0] = 0;
   pair_start_[0] = 0;
+  double before = 0.0;  // the shares of the threads before t
   for (std::size_t t = 1; t < threads_; ++t) {
-    std::size_t start = m == 0 ? t * n_particles / threads_ : nl.first[t * m / threads_];
+    before += shares.size() == threads_ ? shares[t - 1] : 0.0;
+    const std::size_t pair =
+        shares.size() == threads_ ? std::min(m - 1, static_cast<std::size_t>(before * static_cast<double>(m)))
+                                  : t * m / threads_;
+    std::size_t start = m == 0 ? t * n_particles / threads_ : nl.first[pair];
     start = std::max(start, particle_start_[t - 1]);
     particle_start_[t] = start;
     pair_start_[t] = static_cast<std::size_t>(std::lower_bound(nl.first.begin(), nl.first.end(), start) -

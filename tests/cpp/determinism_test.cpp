@@ -1,5 +1,5 @@
-// The same run with 1, 2, 3 and 4 OpenMP threads must give bit-identical
-// states (with 4 threads on 108 spheres some particles' pairs span three
+// The same run with 1, 2, 3 and 4 OpenMP threads, and with the work split
+// unequally between the threads, must give bit-identical states (with 4 threads on 108 spheres some particles' pairs span three
 // threads' ranges, so a shared sum passes through two partial sums):
 // a small dense, frictional, damped packing under fast undrained triaxial
 // compression (rebuilds, sliding, branch changes all happen).
@@ -16,7 +16,9 @@
 namespace qs::test {
 namespace {
 
-System run_utc(int threads, TangentialLaw law) {
+// shares: fixed shares of the pair work (quicksand/thread_balance.hpp), or
+// none for the adaptive balance.
+System run_utc(int threads, TangentialLaw law, std::vector<double> shares = {}) {
   omp_set_num_threads(threads);
   const Material mat = glass(0.5, 0.05, 5e12);
   PackingSpec ps;
@@ -24,6 +26,7 @@ System run_utc(int threads, TangentialLaw law) {
   ps.v_rms = 3e-5;
   ps.w_rms = 3e-5 / ps.r;
   System s = dense_packing(mat, law, ps, 0.2);
+  if (!shares.empty()) s.balance.fix(std::move(shares));
   s.initialize();
   const int steps = 400;
   const Vec3 rates = Vec3(1.0, -0.5, -0.5) * (0.05 / (steps * s.dt));  // eps_1 = 0.05
@@ -45,9 +48,13 @@ TEST(Determinism, AnyThreadCountGivesBitIdenticalStates) {
   for (TangentialLaw law : {TangentialLaw::mindlin_deresiewicz, TangentialLaw::mindlin_noslip}) {
     const System a = run_utc(1, law);
     EXPECT_GT(a.neighbors.builds, 2u);
-    for (int threads : {2, 3, 4}) {
-      const System b = run_utc(threads, law);
-      const std::string what = std::string(to_string(law)) + ", " + std::to_string(threads) + " threads: ";
+    // Any team size, and any split of the work between the threads.
+    const std::vector<std::vector<double>> splits{{}, {}, {}, {0.2, 0.8}, {0.7, 0.3}, {0.5, 0.1, 0.4}};
+    for (std::size_t k = 0; k < splits.size(); ++k) {
+      const int threads = k < 3 ? static_cast<int>(k) + 2 : static_cast<int>(splits[k].size());
+      const System b = run_utc(threads, law, splits[k]);
+      const std::string what = std::string(to_string(law)) + ", " + std::to_string(threads) + " threads" +
+                               (splits[k].empty() ? "" : " (unequal shares)") + ": ";
       EXPECT_TRUE(same_bits(a.particles.s, b.particles.s)) << what << "positions differ";
       EXPECT_TRUE(same_bits(a.particles.u, b.particles.u)) << what << "velocities differ";
       EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega)) << what << "spins differ";

@@ -36,9 +36,14 @@ TEST(ThreadPlan, MatchesItsDefinitionForEveryTeamSize) {
   const NeighborList& nl = s.neighbors;
   const std::size_t n = s.particles.size(), m = nl.size();
   bool three_threads_in_one_sum = false;
-  for (std::size_t threads : {1u, 2u, 3u, 4u, 7u}) {
+  // Equal shares for 1, 2, 3, 4 and 7 threads, then unequal ones (the
+  // thread balance's).
+  const std::vector<std::vector<double>> unequal{{0.25, 0.75}, {0.6, 0.1, 0.3}};
+  for (std::size_t config = 0; config < 5 + unequal.size(); ++config) {
+    const std::vector<double> shares = config < 5 ? std::vector<double>{} : unequal[config - 5];
+    const std::size_t threads = config < 5 ? std::vector<std::size_t>{1, 2, 3, 4, 7}[config] : shares.size();
     ThreadPlan plan;
-    plan.build(nl, n, threads);
+    plan.build(nl, n, threads, shares);
     ASSERT_EQ(plan.threads(), threads);
     EXPECT_TRUE(plan.fits(nl, n, threads));
     EXPECT_FALSE(plan.fits(nl, n, threads + 1));
@@ -55,11 +60,18 @@ TEST(ThreadPlan, MatchesItsDefinitionForEveryTeamSize) {
     for (std::size_t t = 0; t < threads; ++t)
       for (std::size_t c = plan.pairs(t).begin; c < plan.pairs(t).end; ++c)
         EXPECT_EQ(owner_of(plan, nl.first[c]), t) << "pair " << c;
-    // Balanced: no thread has more than its share plus one particle's pairs.
-    if (threads == 2) {
-      const std::size_t p0 = plan.pairs(0).end - plan.pairs(0).begin;
-      EXPECT_LE(p0, m / 2);
-      EXPECT_GT(p0 + 40, m / 2);
+    // Balanced: each thread has its share of the pairs, give or take one
+    // particle's pairs at each end of its range.
+    std::size_t most_pairs = 0;  // of one particle as `first`
+    for (std::size_t c = 0, run = 0; c < m; ++c) {
+      run = c > 0 && nl.first[c] == nl.first[c - 1] ? run + 1 : 1;
+      most_pairs = std::max(most_pairs, run);
+    }
+    for (std::size_t t = 0; t < threads; ++t) {
+      const double share = shares.empty() ? 1.0 / static_cast<double>(threads) : shares[t];
+      const double own = static_cast<double>(plan.pairs(t).end - plan.pairs(t).begin);
+      EXPECT_NEAR(own, share * static_cast<double>(m), 2.0 * static_cast<double>(most_pairs) + 1.0)
+          << threads << " threads, thread " << t;
     }
 
     // Shared: a particle that is `second` in a pair of another thread.

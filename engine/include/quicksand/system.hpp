@@ -12,6 +12,7 @@
 #include "quicksand/material.hpp"
 #include "quicksand/neighbor_list.hpp"
 #include "quicksand/particles.hpp"
+#include "quicksand/thread_balance.hpp"
 #include "quicksand/thread_plan.hpp"
 
 namespace qs {
@@ -34,6 +35,9 @@ class System {
   double dt = 0.0;
   std::uint64_t step = 0;
   double time = 0.0;
+  // Each thread's share of the pair work: adapted to the threads' measured
+  // speeds unless fixed (it changes no result).
+  ThreadBalance balance;
 
   // Per-pair results of the last force evaluation.
   std::vector<Vec3> pair_force;   // total contact force on `first` (N)

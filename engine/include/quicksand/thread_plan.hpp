@@ -27,14 +27,17 @@ class ThreadPlan {
  public:
   static constexpr std::uint32_t kNotShared = ~std::uint32_t{0};
 
-  // For the list's current pairs and the given team size.
-  void build(const NeighborList& nl, std::size_t n_particles, std::size_t threads);
+  // For the list's current pairs and the given team size; shares: each
+  // thread's fraction of the pairs (empty: equal; quicksand/thread_balance.hpp).
+  void build(const NeighborList& nl, std::size_t n_particles, std::size_t threads,
+             const std::vector<double>& shares = {});
   bool fits(const NeighborList& nl, std::size_t n_particles, std::size_t threads) const {
     return layout_ == nl.layout && threads_ == threads && slot.size() == n_particles;
   }
   std::size_t threads() const { return threads_; }
   ThreadRange particles(std::size_t t) const { return {particle_start_[t], particle_start_[t + 1]}; }
   ThreadRange pairs(std::size_t t) const { return {pair_start_[t], pair_start_[t + 1]}; }
+  const std::vector<double>& shares() const { return shares_; }  // as asked for
 
   // Per particle: its index into the partial sums if shared, else kNotShared.
   std::vector<std::uint32_t> slot;
@@ -48,6 +51,7 @@ class ThreadPlan {
 
  private:
   std::vector<std::size_t> particle_start_, pair_start_;
+  std::vector<double> shares_;
   std::uint64_t layout_ = ~std::uint64_t{0};
   std::size_t threads_ = 0;
 };
