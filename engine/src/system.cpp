@@ -47,8 +47,10 @@ void System::kick(double half_dt) {
   Particles& p = particles;
 #pragma omp parallel
   {
+    const double started = omp_get_wtime();
     const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
     for (std::size_t i = mine.begin; i < mine.end; ++i) half_kick(p, i, half_dt);
+    record_work(started);
   }
 }
 
@@ -69,6 +71,7 @@ void System::advance(Control& control) {
   double max_speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
 #pragma omp parallel reduction(max : max_speed2, since_build2, since_refresh2)
   {
+    const double started = omp_get_wtime();
     const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
     for (std::size_t i = mine.begin; i < mine.end; ++i) {
       const Vec3 u = half_kick(p, i, 0.5 * dt);
@@ -79,6 +82,7 @@ void System::advance(Control& control) {
       since_build2 = std::max(since_build2, (h * (s_new - s_build[i])).squaredNorm());
       since_refresh2 = std::max(since_refresh2, (h * (s_new - s_refresh[i])).squaredNorm());
     }
+    record_work(started);
   }
   // Sanity guard: a particle that jumps a whole skin in one step means dt is
   // far too large for the contact stiffness (the list itself is checked every
@@ -127,6 +131,12 @@ const ThreadPlan& System::thread_plan() {
 ThreadRange System::own_particles(std::size_t threads, std::size_t t) const {
   return plan_.fits(neighbors, particles.size(), threads) ? plan_.particles(t)
                                                           : even_range(particles.size(), threads, t);
+}
+
+void System::record_work(double started) {
+  const std::size_t threads = static_cast<std::size_t>(omp_get_num_threads());
+  if (threads > 1 && plan_.fits(neighbors, particles.size(), threads))
+    balance.record(static_cast<std::size_t>(omp_get_thread_num()), 0, omp_get_wtime() - started);
 }
 
 void System::compute_forces(double history_dt) {

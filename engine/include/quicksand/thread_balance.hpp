@@ -18,21 +18,24 @@ class ThreadBalance {
   static constexpr std::size_t kWindow = 128;
   // A change smaller than this (in every thread's share) is not worth a new
   // plan.
-  static constexpr double kReplanChange = 0.004;
+  static constexpr double kReplanChange = 0.01;
 
   // The shares for a team of `threads` (equal until measured). Sizes the
   // timers, so call it before the team records.
   const std::vector<double>& shares(std::size_t threads);
-  // Thread t computed `pairs` pairs in `seconds` in one force evaluation
-  // (each thread its own entry: no two threads write the same one).
+  // Thread t worked `seconds` on its share, in which it computed `pairs`
+  // pairs: the pair kernel records its pairs, the passes over the particles
+  // (whose ranges follow the same plan) only their time. Each thread its own
+  // entry: no two threads write the same one.
   void record(std::size_t t, std::size_t pairs, double seconds) {
+    if (t >= pairs_.size()) return;
     pairs_[t] += pairs;
     seconds_[t] += seconds;
   }
   // After each force evaluation of a team that recorded: every kWindow
   // evaluations, move the shares halfway to those that would have given
   // every thread the same time (shares proportional to the measured pairs
-  // per second). True when the shares changed.
+  // per second of work). True when the shares changed.
   bool update();
   // Fixed shares for a team of shares.size() threads (normalised), no
   // adaptation; a team of another size starts again from equal shares.
