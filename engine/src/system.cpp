@@ -4,6 +4,9 @@
 #include <cmath>
 
 #include <omp.h>
+#if defined(QUICKSAND_SIMD_AVX512)
+#include <immintrin.h>
+#endif
 
 #include "quicksand/contact/damping.hpp"
 #include "quicksand/contact/history_block.hpp"
@@ -323,7 +326,36 @@ bool System::compute_pair_forces(double history_dt) {
       dist2[q] = r2;
       touching[q] = r2 < rsum * rsum ? 1.0 : 0.0;
     }
-    for (std::size_t q = 0; q < pairs; ++q) {
+    std::size_t sorted = 0;
+#if defined(QUICKSAND_SIMD_AVX512)
+    // Eight candidates at a time: each field's touching lanes compressed to
+    // the front of a register and stored at the list's end (a store past it
+    // stays inside the block's arrays: k <= q, so k + 8 <= q + 8 <= pairs).
+    for (; sorted + 8 <= pairs; sorted += 8) {
+      const std::size_t q = sorted;
+      const __mmask8 touches = _mm512_cmp_pd_mask(_mm512_loadu_pd(touching + q), _mm512_setzero_pd(), _CMP_NEQ_OQ);
+      const __mmask8 apart_lanes = static_cast<__mmask8>(~touches);
+      const auto compress_pd = [&](double* to, const double* from) {
+        _mm512_storeu_pd(to + k, _mm512_maskz_compress_pd(touches, _mm512_loadu_pd(from + q)));
+      };
+      const auto compress_u32 = [&](std::uint32_t* to, std::size_t at, __mmask8 lanes, const std::uint32_t* from) {
+        const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(from + q));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(to + at), _mm256_maskz_compress_epi32(lanes, v));
+      };
+      compress_pd(t.dx, dx);
+      compress_pd(t.dy, dy);
+      compress_pd(t.dz, dz);
+      compress_pd(t.dist2, dist2);
+      compress_u32(t.c, k, touches, candidate + x_begin);
+      compress_u32(t.i, k, touches, first_all);
+      compress_u32(t.j, k, touches, second_all);
+      compress_u32(apart, k_apart, apart_lanes, candidate + x_begin);
+      const std::size_t n_touching = static_cast<std::size_t>(__builtin_popcount(touches));
+      k += n_touching;
+      k_apart += 8 - n_touching;
+    }
+#endif
+    for (std::size_t q = sorted; q < pairs; ++q) {
       const std::uint32_t c = candidate[x_begin + q];
       t.c[k] = c;
       t.i[k] = first_all[q];
