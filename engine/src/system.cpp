@@ -453,7 +453,20 @@ bool System::compute_pair_forces(double history_dt) {
     // The touching pairs' histories, side by side; a contact that has just
     // closed starts from a fresh record.
     static const ContactState kFresh{};
-    for (std::size_t q = 0; q < k; ++q) {
+    std::size_t loaded = 0;
+#if defined(QUICKSAND_SIMD_AVX512)
+    if constexpr (Tangential::has_branch_state)
+      for (; loaded + 8 <= k; loaded += 8) {
+        const ContactState* record[8];
+        for (std::size_t e = 0; e < 8; ++e) {
+          const std::uint32_t c = t.c[loaded + e];
+          t.touched[loaded + e] = nl.touching[c];
+          record[e] = nl.touching[c] ? &nl.state[c] : &kFresh;
+        }
+        t.h.load_eight(loaded, record);
+      }
+#endif
+    for (std::size_t q = loaded; q < k; ++q) {
       const std::uint32_t c = t.c[q];
       t.touched[q] = nl.touching[c];
       t.h.load<Tangential::has_branch_state>(q, nl.touching[c] ? nl.state[c] : kFresh);
@@ -513,10 +526,18 @@ bool System::compute_pair_forces(double history_dt) {
       t.my[q] = nz * fx - nx * fz;
       t.mz[q] = nx * fy - ny * fx;
     }
+    std::size_t stored = 0;
+#if defined(QUICKSAND_SIMD_AVX512)
+    if constexpr (Tangential::has_branch_state)
+      for (; stored + 8 <= k; stored += 8) {
+        ContactState* record[8];
+        for (std::size_t e = 0; e < 8; ++e) record[e] = &nl.state[t.c[stored + e]];
+        hb.store_eight(stored, record);
+      }
+#endif
     for (std::size_t q = 0; q < k; ++q) {
       const std::uint32_t c = t.c[q];
-      ContactState& st = nl.state[c];
-      hb.store<Tangential::has_branch_state>(q, st);
+      if (q >= stored) hb.store<Tangential::has_branch_state>(q, nl.state[c]);
       nl.touching[c] = 1;
       pair_force[c] = Vec3(t.fx[q], t.fy[q], t.fz[q]);
       pair_overlap[c] = t.overlap[q];
