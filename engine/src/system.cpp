@@ -4,9 +4,6 @@
 #include <cmath>
 
 #include <omp.h>
-#if defined(QUICKSAND_SIMD_AVX512)
-#include <immintrin.h>
-#endif
 
 #include "quicksand/contact/damping.hpp"
 #include "quicksand/contact/history_block.hpp"
@@ -15,6 +12,9 @@
 #include "quicksand/contact/mindlin_noslip.hpp"
 #include "quicksand/control/control.hpp"
 #include "quicksand/simd_target.hpp"
+#if defined(QUICKSAND_SIMD_INTRINSICS)
+#include <immintrin.h>
+#endif
 
 namespace qs {
 
@@ -327,7 +327,7 @@ bool System::compute_pair_forces(double history_dt) {
       touching[q] = r2 < rsum * rsum ? 1.0 : 0.0;
     }
     std::size_t sorted = 0;
-#if defined(QUICKSAND_SIMD_AVX512)
+#if defined(QUICKSAND_SIMD_INTRINSICS)
     // Eight candidates at a time: each field's touching lanes compressed to
     // the front of a register and stored at the list's end (a store past it
     // stays inside the block's arrays: k <= q, so k + 8 <= q + 8 <= pairs).
@@ -454,7 +454,7 @@ bool System::compute_pair_forces(double history_dt) {
     // closed starts from a fresh record.
     static const ContactState kFresh{};
     std::size_t loaded = 0;
-#if defined(QUICKSAND_SIMD_AVX512)
+#if defined(QUICKSAND_SIMD_INTRINSICS)
     if constexpr (Tangential::has_branch_state)
       for (; loaded + 8 <= k; loaded += 8) {
         const ContactState* record[8];
@@ -527,7 +527,7 @@ bool System::compute_pair_forces(double history_dt) {
       t.mz[q] = nx * fy - ny * fx;
     }
     std::size_t stored = 0;
-#if defined(QUICKSAND_SIMD_AVX512)
+#if defined(QUICKSAND_SIMD_INTRINSICS)
     if constexpr (Tangential::has_branch_state)
       for (; stored + 8 <= k; stored += 8) {
         ContactState* record[8];

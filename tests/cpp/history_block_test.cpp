@@ -30,7 +30,7 @@ bool same(const ContactState& a, const ContactState& b) {
          a.sliding == b.sliding;
 }
 
-#if defined(QUICKSAND_SIMD_AVX512)
+#if defined(QUICKSAND_SIMD_INTRINSICS)
 TEST(HistoryBlock, EightRecordsLoadAndStoreAsOneByOne) {
   ContactState in[8];
   const ContactState* in_ptr[8];
@@ -52,7 +52,7 @@ TEST(HistoryBlock, EightRecordsLoadAndStoreAsOneByOne) {
 }
 #else
 TEST(HistoryBlock, EightRecordsLoadAndStoreAsOneByOne) {
-  GTEST_SKIP() << "built without AVX-512: the eight-record transposes are not compiled";
+  GTEST_SKIP() << "built without AVX-512 intrinsics: the eight-record transposes are not compiled";
 }
 #endif
 

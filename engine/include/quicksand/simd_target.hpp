@@ -15,3 +15,12 @@
 #define QUICKSAND_SIMD_BEGIN
 #define QUICKSAND_SIMD_END
 #endif
+
+// Hand-written AVX-512 (intrinsics: the register transposes and compresses
+// that move data between records and SIMD blocks) needs that target region,
+// which only GCC's pragmas give (clang, which builds the fuzz targets,
+// ignores them). Without it the same loops run as scalar code: only data
+// moves in them, so the bits are the same.
+#if defined(QUICKSAND_SIMD_AVX512) && defined(__GNUC__) && !defined(__clang__)
+#define QUICKSAND_SIMD_INTRINSICS 1
+#endif

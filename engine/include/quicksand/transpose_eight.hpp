@@ -1,12 +1,12 @@
 // An 8 x 8 block of doubles in eight AVX-512 registers, transposed in
 // registers: how eight records of eight consecutive doubles become eight
-// arrays of a SIMD block and back (quicksand/contact/history_block.hpp, the
-// pair kernel's results). Only data moves: no arithmetic, so no bits change.
+// arrays of a SIMD block and back (quicksand/contact/history_block.hpp).
+// Only data moves: no arithmetic, so no bits change.
 #pragma once
-#if defined(QUICKSAND_SIMD_AVX512)
-#include <immintrin.h>
-
 #include "quicksand/simd_target.hpp"
+
+#if defined(QUICKSAND_SIMD_INTRINSICS)
+#include <immintrin.h>
 
 namespace qs {
 

@@ -58,8 +58,9 @@ struct HistoryBlock {
       c.mode = static_cast<std::int8_t>(mode[q]);
     }
   }
-#if defined(QUICKSAND_SIMD_AVX512)
-  // Eight records at once, with the branch memory: the first 64 bytes of a
+#if defined(QUICKSAND_SIMD_INTRINSICS)
+  // Eight records at once, with the branch memory (where the build has
+  // AVX-512 intrinsics, quicksand/simd_target.hpp): the first 64 bytes of a
   // record are tangential_force, axis, T*, T** (8 doubles), so eight
   // records are an 8 x 8 block that one register transpose turns into the
   // block's eight arrays (and back); the rest field by field.
@@ -75,7 +76,7 @@ struct HistoryBlock {
   }
 };
 
-#if defined(QUICKSAND_SIMD_AVX512)
+#if defined(QUICKSAND_SIMD_INTRINSICS)
 static_assert(sizeof(Vec3) == 24 && offsetof(ContactState, axis) == 24 && offsetof(ContactState, t_star) == 48 &&
                   offsetof(ContactState, t_2star) == 56,
               "HistoryBlock::load_eight reads tangential_force, axis, T*, T** as 8 consecutive doubles");
