@@ -222,7 +222,6 @@ void NeighborList::refresh(const Particles& p, const Cell& cell) {
   }
   s_refresh_ = p.s;
   refresh_gap_ = gap;
-  h_refresh_ = h;
   h_refresh_inverse_ = h.inverse();
   ++refreshes;
 }

@@ -10,20 +10,22 @@ const std::vector<double>& ThreadBalance::shares(std::size_t threads) {
     shares_.assign(threads, 1.0 / static_cast<double>(threads));
     fixed_ = false;
   }
-  if (pairs_.size() != threads) {
-    pairs_.assign(threads, 0);
-    seconds_.assign(threads, 0.0);
-    speed_.assign(threads, 0.0);
-    next_.assign(threads, 0.0);
-    evaluations_ = 0;
-  }
+  if (pairs_.size() != threads) restart_timers(threads);
   return shares_;
+}
+
+void ThreadBalance::restart_timers(std::size_t threads) {
+  pairs_.assign(threads, 0);
+  seconds_.assign(threads, 0.0);
+  speed_.assign(threads, 0.0);  // (the update's scratch: no allocation there)
+  next_.assign(threads, 0.0);
+  evaluations_ = 0;
 }
 
 bool ThreadBalance::update() {
   if (fixed_ || shares_.size() < 2 || ++evaluations_ < kWindow) return false;
   const std::size_t threads = shares_.size();
-  std::vector<double>& speed = speed_;  // (sized with the timers: no allocation here)
+  std::vector<double>& speed = speed_;
   double total = 0.0;
   bool measured = true;
   for (std::size_t t = 0; t < threads; ++t) {
@@ -61,11 +63,7 @@ void ThreadBalance::fix(std::vector<double> shares) {
   for (double& s : shares) s /= sum;
   shares_ = std::move(shares);
   fixed_ = true;
-  pairs_.assign(shares_.size(), 0);
-  seconds_.assign(shares_.size(), 0.0);
-  speed_.assign(shares_.size(), 0.0);
-  next_.assign(shares_.size(), 0.0);
-  evaluations_ = 0;
+  restart_timers(shares_.size());
 }
 
 }  // namespace qs

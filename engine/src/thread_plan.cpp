@@ -18,11 +18,9 @@ void ThreadPlan::build(const NeighborList& nl, std::size_t n_particles, std::siz
   pair_start_[0] = 0;
   double before = 0.0;  // the shares of the threads before t
   for (std::size_t t = 1; t < threads_; ++t) {
-    before += shares.size() == threads_ ? shares[t - 1] : 0.0;
-    const std::size_t pair =
-        shares.size() == threads_ ? std::min(m - 1, static_cast<std::size_t>(before * static_cast<double>(m)))
-                                  : t * m / threads_;
-    std::size_t start = m == 0 ? t * n_particles / threads_ : nl.first[pair];
+    before += shares.size() == threads_ ? shares[t - 1] : 1.0 / static_cast<double>(threads_);
+    const auto pair = static_cast<std::size_t>(before * static_cast<double>(m));
+    std::size_t start = m == 0 ? t * n_particles / threads_ : nl.first[std::min(m - 1, pair)];
     start = std::max(start, particle_start_[t - 1]);
     particle_start_[t] = start;
     pair_start_[t] = static_cast<std::size_t>(std::lower_bound(nl.first.begin(), nl.first.end(), start) -

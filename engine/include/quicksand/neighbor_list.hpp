@@ -79,7 +79,7 @@ class NeighborList {
  private:
   void index_members(std::size_t n_particles);
   std::vector<Vec3> s_build_, s_refresh_;
-  Mat3 h_build_ = Mat3::Identity(), h_refresh_ = Mat3::Identity();
+  Mat3 h_build_ = Mat3::Identity();
   Mat3 h_build_inverse_ = Mat3::Identity(), h_refresh_inverse_ = Mat3::Identity();
   double max_radius_ = 0.0;
   double refresh_gap_ = 0.0;  // the margin the candidates were chosen with

@@ -42,6 +42,7 @@ class ThreadBalance {
   void fix(std::vector<double> shares);
 
  private:
+  void restart_timers(std::size_t threads);
   std::vector<double> shares_, seconds_, speed_, next_;
   std::vector<std::size_t> pairs_;
   std::size_t evaluations_ = 0;
