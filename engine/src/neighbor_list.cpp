@@ -7,19 +7,10 @@
 
 namespace qs {
 
-namespace {
-
-struct Key {
-  std::uint32_t j;
-  Vec3i k;
-  bool operator<(const Key& o) const {
-    if (j != o.j) return j < o.j;
-    return std::lexicographical_compare(k.data(), k.data() + 3, o.k.data(), o.k.data() + 3);
-  }
-  bool operator==(const Key& o) const { return j == o.j && k == o.k; }
-};
-
-}  // namespace
+bool NeighborList::PairKey::operator<(const PairKey& o) const {
+  if (j != o.j) return j < o.j;
+  return std::lexicographical_compare(k.data(), k.data() + 3, o.k.data(), o.k.data() + 3);
+}
 
 void NeighborList::build(Particles& p, const Cell& cell) {
   const std::size_t n = p.size();
@@ -32,7 +23,9 @@ void NeighborList::build(Particles& p, const Cell& cell) {
                   std::to_string(widths[a]) + " m < 2 x " + std::to_string(cutoff) + " m)");
 
   // Wrap positions into [0,1); remember the integer wraps to re-key old pairs.
-  std::vector<Vec3i> wrap(n);
+  BuildScratch& w = scratch_;
+  std::vector<Vec3i>& wrap = w.wrap;
+  wrap.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (!p.s[i].allFinite() || p.s[i].cwiseAbs().maxCoeff() > 1e6)
       throw Error("simulation: particle " + std::to_string(i) +
@@ -45,13 +38,11 @@ void NeighborList::build(Particles& p, const Cell& cell) {
     }
   }
 
-  // Old pairs of each particle, re-keyed to the wrapped positions.
-  std::vector<std::uint32_t> old_offset(n + 1, 0);
+  // Old pairs of each particle (the list is sorted by first particle).
+  std::vector<std::uint32_t>& old_offset = w.old_offset;
+  old_offset.assign(n + 1, 0);
   for (std::uint32_t i : first) ++old_offset[i + 1];
   std::partial_sum(old_offset.begin(), old_offset.end(), old_offset.begin());
-  std::vector<Key> old_key(first.size());
-  for (std::size_t m = 0; m < first.size(); ++m)
-    old_key[m] = Key{second[m], shift[m] + wrap[second[m]] - wrap[first[m]]};
 
   // Cell list in fractional coordinates: bins at least `cutoff` wide.
   // The bin count is capped (tiny particles in a huge cell would ask for
@@ -78,83 +69,133 @@ void NeighborList::build(Particles& p, const Cell& cell) {
   auto bin_index = [&](int x, int y, int z) {
     return (static_cast<std::size_t>(x) * nb[1] + y) * nb[2] + z;
   };
-  std::vector<std::uint32_t> bin_start(nbins + 1, 0), bin_members(n);
-  std::vector<std::size_t> particle_bin(n);
+  std::vector<std::uint32_t>&bin_start = w.bin_start, &bin_members = w.bin_members;
+  bin_start.assign(nbins + 1, 0);
+  bin_members.resize(n);
+  std::vector<std::uint32_t>& particle_bin = w.particle_bin;
+  particle_bin.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto b = bin_of(p.s[i]);
-    particle_bin[i] = bin_index(b[0], b[1], b[2]);
+    particle_bin[i] = static_cast<std::uint32_t>(bin_index(b[0], b[1], b[2]));
     ++bin_start[particle_bin[i] + 1];
   }
   std::partial_sum(bin_start.begin(), bin_start.end(), bin_start.begin());
-  {
-    std::vector<std::uint32_t> fill(bin_start.begin(), bin_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) bin_members[fill[particle_bin[i]]++] = static_cast<std::uint32_t>(i);
-  }
+  w.fill.assign(bin_start.begin(), bin_start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) bin_members[w.fill[particle_bin[i]]++] = static_cast<std::uint32_t>(i);
+
+  // Each particle's neighbour bins along each axis: the bin and the two
+  // beside it, or the one bin of an axis that has only one. Along z the
+  // bins of one (x, y) column are consecutive in bin_members, so the three
+  // z bins are one range (two where the column wraps): 9-18 ranges per
+  // particle instead of 27 bins.
+  std::array<int, 3> reach_bins;  // neighbour bins on each side along each axis
+  for (int a = 0; a < 3; ++a) reach_bins[a] = nb[a] == 1 ? 0 : 1;
 
   const Mat3& h = cell.h();
-  std::vector<std::uint32_t> new_first, new_second;
-  std::vector<Vec3i> new_shift;
-  std::vector<ContactState> new_state;
-  std::vector<std::uint8_t> new_touching;
-  new_first.reserve(first.size() + n);
-  new_second.reserve(first.size() + n);
-  new_shift.reserve(first.size() + n);
-  new_state.reserve(first.size() + n);
-  new_touching.reserve(first.size() + n);
-  std::vector<Key> found;
-  std::vector<std::size_t> stencil;
+  std::vector<std::uint32_t>&new_first = w.first, &new_second = w.second;
+  std::vector<Vec3i>& new_shift = w.shift;
+  std::vector<std::uint8_t>& new_touching = w.touching;
+  new_first.clear();
+  new_second.clear();
+  new_shift.clear();
+  new_touching.clear();
+  // Room for the list to grow by n pairs, allocated only when less than
+  // n / 2 is left (the list's size drifts a little from build to build).
+  if (new_first.capacity() < first.size() + n / 2) {
+    new_first.reserve(first.size() + n);
+    new_second.reserve(first.size() + n);
+    new_shift.reserve(first.size() + n);
+    new_touching.reserve(first.size() + n);
+  }
+  std::vector<std::uint32_t>& source = w.source;  // each new pair's old index, or kNew
+  source.clear();
+  std::vector<PairKey>& found = w.found;
+  // The pairs (i, j > i) within reach among bin_members[from, to).
+  const auto search = [&](std::size_t i, std::uint32_t from, std::uint32_t to) {
+    for (std::uint32_t m = from; m < to; ++m) {
+      const std::uint32_t j = bin_members[m];
+      if (j <= i) continue;
+      Vec3 ds = p.s[j] - p.s[i];
+      Vec3i k;
+      for (int a = 0; a < 3; ++a) k[a] = -static_cast<int>(std::nearbyint(ds[a]));
+      const Vec3 d = h * (ds + k.cast<double>());
+      const double reach = p.radius[i] + p.radius[j] + skin;
+      if (d.squaredNorm() < reach * reach) found.push_back(PairKey{j, k});
+    }
+  };
   for (std::size_t i = 0; i < n; ++i) {
     const auto b = bin_of(p.s[i]);
-    stencil.clear();
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int x = (b[0] + dx + nb[0]) % nb[0], y = (b[1] + dy + nb[1]) % nb[1],
-                    z = (b[2] + dz + nb[2]) % nb[2];
-          stencil.push_back(bin_index(x, y, z));
-        }
-    std::sort(stencil.begin(), stencil.end());
-    stencil.erase(std::unique(stencil.begin(), stencil.end()), stencil.end());
     found.clear();
-    for (std::size_t bin : stencil) {
-      for (std::uint32_t m = bin_start[bin]; m < bin_start[bin + 1]; ++m) {
-        const std::uint32_t j = bin_members[m];
-        if (j <= i) continue;
-        Vec3 ds = p.s[j] - p.s[i];
-        Vec3i k;
-        for (int a = 0; a < 3; ++a) k[a] = -static_cast<int>(std::nearbyint(ds[a]));
-        const Vec3 d = h * (ds + k.cast<double>());
-        const double reach = p.radius[i] + p.radius[j] + skin;
-        if (d.squaredNorm() < reach * reach) found.push_back(Key{j, k});
+    for (int dx = -reach_bins[0]; dx <= reach_bins[0]; ++dx)
+      for (int dy = -reach_bins[1]; dy <= reach_bins[1]; ++dy) {
+        const int x = (b[0] + dx + nb[0]) % nb[0], y = (b[1] + dy + nb[1]) % nb[1];
+        const std::size_t column = bin_index(x, y, 0);
+        if (nb[2] == 1) {
+          search(i, bin_start[column], bin_start[column + 1]);
+        } else if (b[2] == 0) {  // z bins nb-1, 0, 1
+          search(i, bin_start[column + nb[2] - 1], bin_start[column + nb[2]]);
+          search(i, bin_start[column], bin_start[column + 2]);
+        } else if (b[2] == nb[2] - 1) {  // z bins nb-2, nb-1, 0
+          search(i, bin_start[column + nb[2] - 2], bin_start[column + nb[2]]);
+          search(i, bin_start[column], bin_start[column + 1]);
+        } else {
+          search(i, bin_start[column + b[2] - 1], bin_start[column + b[2] + 2]);
+        }
       }
-    }
     std::sort(found.begin(), found.end());
-    for (const Key& key : found) {
-      ContactState st;
-      std::uint8_t was_touching = 0;
+    for (const PairKey& key : found) {
+      // The same pair in the old list, its shift re-keyed to the wraps.
+      std::uint32_t from = kNew;
       for (std::uint32_t m = old_offset[i]; m < old_offset[i + 1]; ++m)
-        if (old_key[m] == key) {
-          st = state[m];
-          was_touching = touching[m];
+        if (second[m] == key.j && shift[m] + wrap[key.j] - wrap[i] == key.k) {
+          from = m;
           break;
         }
       new_first.push_back(static_cast<std::uint32_t>(i));
       new_second.push_back(key.j);
       new_shift.push_back(key.k);
-      new_state.push_back(st);
-      new_touching.push_back(was_touching);
+      new_touching.push_back(from == kNew ? 0 : touching[from]);
+      source.push_back(from);
     }
   }
+  carry_states_over(source);
   first.swap(new_first);
   second.swap(new_second);
   shift.swap(new_shift);
-  state.swap(new_state);
   touching.swap(new_touching);
   index_members(n);
   ++layout;
   set_reference(p.s, h);
   refresh(p, cell);
   ++builds;
+}
+
+// The contact states move to the new pairs within their own array: a second
+// copy of the largest per-pair array would be a third of the peak memory of
+// a large sample. A pair kept from the old list keeps its rank among the
+// kept pairs (both lists are sorted by (i, j, shift), and a wrap adds the
+// same integers to all shifts of a pair), so sources rise with the new index:
+// the states that move down are moved in ascending order, those that move
+// up (and the fresh ones) in descending order, and none is overwritten
+// before it has moved.
+void NeighborList::carry_states_over(const std::vector<std::uint32_t>& source) {
+  const std::size_t m = source.size();
+  if (m > state.capacity()) state.reserve(m + m / 32);  // (resize alone would double it)
+  if (m > state.size()) state.resize(m);
+  std::uint32_t last = 0;
+  for (std::size_t x = 0; x < m; ++x) {
+    if (source[x] == kNew) continue;
+    if (x > 0 && source[x] < last) throw Error("neighbour list: pairs out of order in a rebuild (internal error)");
+    last = source[x];
+    if (source[x] > x) state[x] = state[source[x]];
+  }
+  for (std::size_t x = m; x-- > 0;) {
+    if (source[x] == kNew)
+      state[x] = ContactState{};
+    else if (source[x] < x)
+      state[x] = state[source[x]];
+  }
+  state.resize(m);
 }
 
 void NeighborList::restore(const Particles& p, const Cell& cell, std::vector<std::uint32_t> i,
@@ -180,7 +221,8 @@ void NeighborList::index_members(std::size_t n_particles) {
   }
   std::partial_sum(member_offset.begin(), member_offset.end(), member_offset.begin());
   member_entry.resize(2 * first.size());
-  std::vector<std::uint32_t> fill(member_offset.begin(), member_offset.end() - 1);
+  std::vector<std::uint32_t>& fill = scratch_.fill;
+  fill.assign(member_offset.begin(), member_offset.end() - 1);
   for (std::size_t m = 0; m < first.size(); ++m) {
     member_entry[fill[first[m]]++] = static_cast<std::uint32_t>(2 * m);
     member_entry[fill[second[m]]++] = static_cast<std::uint32_t>(2 * m + 1);

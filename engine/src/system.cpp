@@ -147,6 +147,14 @@ void System::compute_forces(double history_dt) {
   // step; they are set to zero once for every new numbering of the pairs.
   if (pair_layout_ != neighbors.layout || pair_force.size() != neighbors.size()) {
     const std::size_t m = neighbors.size();
+    // With room to spare: the list's size drifts from build to build, and
+    // growing by exactly what is needed would touch fresh pages each time.
+    if (pair_force.capacity() < m) {
+      const std::size_t room = m + particles.size() / 4;
+      pair_force.reserve(room);
+      pair_overlap.reserve(room);
+      pair_moment.reserve(room);
+    }
     pair_force.assign(m, Vec3::Zero());
     pair_overlap.assign(m, 0.0);
     pair_moment.assign(m, Vec3::Zero());

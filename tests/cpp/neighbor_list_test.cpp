@@ -4,8 +4,11 @@
 // periodic boundary.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <tuple>
+#include <vector>
 
 #include "quicksand/control/control.hpp"
 #include "test_helpers.hpp"
@@ -76,6 +79,46 @@ TEST(NeighborList, ContainsEveryTouchingPairUnderShearAndStretch) {
               s.cell.h()(0, 1) / s.cell.h()(0, 0));
   EXPECT_GT(s.neighbors.builds - builds0, 5u) << "too few rebuilds to exercise the list";
   EXPECT_GT(max_touching, 100);
+}
+
+// The list is exactly the pairs within reach (r_i + r_j + skin), each once
+// with its nearest image, in (i, j, shift) order: by brute force over all
+// pairs and 125 images, in sheared and stretched cells with one bin along
+// an axis (every bin is every other's neighbour), three (each neighbour bin
+// reached across the boundary) and seven (interior bins too).
+TEST(NeighborList, BuildHoldsExactlyThePairsWithinReach) {
+  for (const int nc : {2, 3, 6}) {
+    PackingSpec ps;
+    ps.nc = nc;
+    ps.v_rms = 1e-4;
+    System s = dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+    s.initialize();
+    Mat3 L;
+    L << 0.0, 0.4, 0.0, 0.0, 0.05, 0.1, 0.0, 0.0, -0.05;
+    L *= 0.25 / (400 * s.dt);
+    ConstantGradient control(L);
+    for (int k = 0; k < 400; ++k) s.advance(control);
+    s.neighbors.build(s.particles, s.cell);
+    const Particles& p = s.particles;
+    const NeighborList& nl = s.neighbors;
+    std::vector<std::tuple<std::uint32_t, std::uint32_t, int, int, int>> expected, listed;
+    for (std::uint32_t i = 0; i < p.size(); ++i)
+      for (std::uint32_t j = i + 1; j < p.size(); ++j)
+        for (int kx = -2; kx <= 2; ++kx)
+          for (int ky = -2; ky <= 2; ++ky)
+            for (int kz = -2; kz <= 2; ++kz) {
+              const Vec3 d = s.cell.h() * (p.s[j] - p.s[i] + Vec3(kx, ky, kz));
+              const double reach = p.radius[i] + p.radius[j] + nl.skin;
+              if (d.squaredNorm() < reach * reach) expected.emplace_back(i, j, kx, ky, kz);
+            }
+    for (std::size_t c = 0; c < nl.size(); ++c)
+      listed.emplace_back(nl.first[c], nl.second[c], nl.shift[c][0], nl.shift[c][1], nl.shift[c][2]);
+    std::sort(expected.begin(), expected.end());
+    EXPECT_TRUE(std::is_sorted(listed.begin(), listed.end())) << nc << "^3 cells: list not in (i, j, shift) order";
+    EXPECT_EQ(listed, expected) << nc << "^3 cells: " << listed.size() << " pairs listed, " << expected.size()
+                                << " within reach";
+    EXPECT_GT(expected.size(), 5 * p.size());
+  }
 }
 
 // The step computes only the candidates: after every step of a lively

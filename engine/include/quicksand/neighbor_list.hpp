@@ -78,6 +78,30 @@ class NeighborList {
 
  private:
   void index_members(std::size_t n_particles);
+  static constexpr std::uint32_t kNew = ~std::uint32_t{0};  // a pair not in the old list
+  void carry_states_over(const std::vector<std::uint32_t>& source);
+  // A pair as a particle's neighbour: the other particle and its image shift.
+  struct PairKey {
+    std::uint32_t j;
+    Vec3i k;
+    bool operator<(const PairKey& o) const;
+  };
+  // build()'s working arrays, kept with their capacity from build to build:
+  // a rebuild in the step loop then touches no fresh memory (a page fault
+  // costs ~10 us on this project's VMs, and a rebuild of 3 600 spheres took
+  // ~140 of them, a third of its time). The pair arrays here are the
+  // previous list's, swapped out: the next build writes its list into them
+  // (all but the contact states, which move within their own array).
+  struct BuildScratch {
+    std::vector<Vec3i> wrap;
+    std::vector<std::uint32_t> old_offset, bin_start, bin_members, fill, source;
+    std::vector<std::uint32_t> particle_bin;
+    std::vector<PairKey> found;
+    std::vector<std::uint32_t> first, second;
+    std::vector<Vec3i> shift;
+    std::vector<std::uint8_t> touching;
+  };
+  BuildScratch scratch_;
   std::vector<Vec3> s_build_, s_refresh_;
   Mat3 h_build_ = Mat3::Identity();
   Mat3 h_build_inverse_ = Mat3::Identity(), h_refresh_inverse_ = Mat3::Identity();
