@@ -121,6 +121,60 @@ TEST(NeighborList, BuildHoldsExactlyThePairsWithinReach) {
   }
 }
 
+// A rebuild carries every contact state over to the same pair, whatever its
+// new index (pairs come and go before it, so states move both ways in the
+// array), and gives new pairs a fresh one: the states before each rebuild
+// of a lively sheared packing, matched by particles and branch vector (a
+// wrap changes the shift, not the branch vector), against those after it.
+TEST(NeighborList, RebuildKeepsEachPairsStateWhereverItMoves) {
+  System s = lively_packing();
+  s.initialize();
+  Mat3 L;
+  L << 0.1, 0.6, 0.0, 0.1, -0.05, 0.2, -0.1, 0.0, -0.05;
+  L *= 0.8 / (3000 * s.dt);
+  ConstantGradient control(L);
+  NeighborList& nl = s.neighbors;
+  const auto branch = [&](std::size_t c) {
+    return Vec3(s.cell.h() * (s.particles.s[nl.second[c]] + nl.shift[c].cast<double>() - s.particles.s[nl.first[c]]));
+  };
+  std::size_t moved_down = 0, moved_up = 0, fresh = 0, kept_touching = 0;
+  for (int step = 1; step <= 3000; ++step) {
+    s.advance(control);
+    if (step % 10 != 0) continue;
+    const NeighborList before = nl;
+    std::vector<Vec3> branch_before(before.size());
+    for (std::size_t c = 0; c < before.size(); ++c) branch_before[c] = branch(c);
+    nl.build(s.particles, s.cell);
+    for (std::size_t c = 0; c < nl.size(); ++c) {
+      long was = -1;
+      for (std::size_t o = 0; o < before.size(); ++o)
+        if (before.first[o] == nl.first[c] && before.second[o] == nl.second[c] &&
+            (branch_before[o] - branch(c)).norm() < 1e-9 * s.particles.radius[nl.first[c]])
+          was = static_cast<long>(o);
+      const ContactState& st = nl.state[c];
+      const ContactState expected = was >= 0 ? before.state[was] : ContactState{};
+      ASSERT_EQ(st.tangential_force, expected.tangential_force) << "pair " << c << " at step " << step;
+      ASSERT_EQ(st.axis, expected.axis);
+      ASSERT_EQ(st.t_star, expected.t_star);
+      ASSERT_EQ(st.t_2star, expected.t_2star);
+      ASSERT_EQ(st.normal_force_prev, expected.normal_force_prev);
+      ASSERT_EQ(st.mode, expected.mode);
+      ASSERT_EQ(st.sliding, expected.sliding);
+      ASSERT_EQ(nl.touching[c], was >= 0 ? before.touching[was] : 0);
+      if (was < 0) ++fresh;
+      else if (static_cast<std::size_t>(was) > c) ++moved_down;
+      else if (static_cast<std::size_t>(was) < c) ++moved_up;
+      if (was >= 0 && nl.touching[c]) ++kept_touching;
+    }
+  }
+  std::printf("  states moved down %zu, up %zu; fresh %zu; touching pairs carried %zu\n", moved_down, moved_up,
+              fresh, kept_touching);
+  EXPECT_GT(moved_down, 1000u);
+  EXPECT_GT(moved_up, 1000u);
+  EXPECT_GT(fresh, 20u);
+  EXPECT_GT(kept_touching, 10000u);
+}
+
 // The step computes only the candidates: after every step of a lively
 // sheared packing, every pair of the list that touches is one, and the
 // candidates are the list's pairs in order with their indices alongside.
