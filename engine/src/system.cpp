@@ -105,8 +105,7 @@ void System::advance(Control& control) {
     neighbors.build(particles, cell);
   else if (due == NeighborList::Due::refresh)
     neighbors.refresh(particles, cell);
-  compute_forces(dt);
-  kick(0.5 * dt);
+  forces_then_kick(dt, true, 0.5 * dt);
   ++step;
   time += dt;
 }
@@ -142,7 +141,9 @@ void System::record_work(double started) {
     balance.record(static_cast<std::size_t>(omp_get_thread_num()), 0, omp_get_wtime() - started);
 }
 
-void System::compute_forces(double history_dt) {
+void System::compute_forces(double history_dt) { forces_then_kick(history_dt, false, 0.0); }
+
+void System::forces_then_kick(double history_dt, bool kick_after, double half_dt) {
   // The per-pair results of pairs that are apart stay zero from step to
   // step; they are set to zero once for every new numbering of the pairs.
   if (pair_layout_ != neighbors.layout || pair_force.size() != neighbors.size()) {
@@ -161,12 +162,15 @@ void System::compute_forces(double history_dt) {
     pair_layout_ = neighbors.layout;
   }
   thread_plan();
-  const bool planned = law == TangentialLaw::mindlin_noslip ? compute_pair_forces<MindlinNoSlip>(history_dt)
-                                                            : compute_pair_forces<MindlinDeresiewicz>(history_dt);
-  if (planned)
+  const bool planned = law == TangentialLaw::mindlin_noslip
+                           ? compute_pair_forces<MindlinNoSlip>(history_dt, kick_after, half_dt)
+                           : compute_pair_forces<MindlinDeresiewicz>(history_dt, kick_after, half_dt);
+  if (planned) {
     balance.update();
-  else
-    gather_all_forces();  // (a team of another size than planned)
+    return;
+  }
+  gather_all_forces();  // (a team of another size than planned)
+  if (kick_after) kick(half_dt);
 }
 
 // The rest of each shared particle's sum, from its partial sum on: the
@@ -265,7 +269,7 @@ Vec3 System::contact_normal(std::size_t c) const {
 
 QUICKSAND_SIMD_BEGIN
 template <class Tangential>
-bool System::compute_pair_forces(double history_dt) {
+bool System::compute_pair_forces(double history_dt, bool kick_after, double half_dt) {
   Particles& p = particles;
   const ThreadPlan& plan = plan_;
   NeighborList& nl = neighbors;
@@ -648,6 +652,13 @@ bool System::compute_pair_forces(double history_dt) {
       const double finishing = omp_get_wtime();
       for (std::size_t slot = plan.shared_start[tid]; slot < plan.shared_start[tid + 1]; ++slot)
         finish_shared(slot);
+      // This thread's particles have all their forces now (its shared ones
+      // it has just finished, the others only its pairs touch): the step's
+      // closing kick needs no other thread, and no region of its own.
+      if (kick_after) {
+        const ThreadRange own = plan.particles(tid);
+        for (std::size_t x = own.begin; x < own.end; ++x) half_kick(p, x, half_dt);
+      }
       if (threads > 1)
         balance.record(tid, plan.pairs(tid).end - plan.pairs(tid).begin, computed + (omp_get_wtime() - finishing));
     }

@@ -64,10 +64,12 @@ class System {
   Vec3 fluctuation_momentum() const;
 
  private:
+  // The forces, and with kick_after the step's closing half kick.
+  void forces_then_kick(double history_dt, bool kick_after, double half_dt);
   // False when the team was not the size planned (then nothing was added
-  // onto the particles and every particle must be gathered).
+  // onto the particles, every particle must be gathered, and kicked after).
   template <class Tangential>
-  bool compute_pair_forces(double history_dt);
+  bool compute_pair_forces(double history_dt, bool kick_after, double half_dt);
   void finish_shared(std::size_t slot);
   void add_pair(std::uint32_t i, std::uint32_t entry, Vec3& f, Vec3& tq) const;
   void gather_all_forces();
