@@ -50,10 +50,8 @@ void System::kick(double half_dt) {
   Particles& p = particles;
 #pragma omp parallel
   {
-    const double started = omp_get_wtime();
     const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
     for (std::size_t i = mine.begin; i < mine.end; ++i) half_kick(p, i, half_dt);
-    record_work(started);
   }
 }
 
@@ -74,7 +72,6 @@ void System::advance(Control& control) {
   double max_speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
 #pragma omp parallel reduction(max : max_speed2, since_build2, since_refresh2)
   {
-    const double started = omp_get_wtime();
     const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
     for (std::size_t i = mine.begin; i < mine.end; ++i) {
       const Vec3 u = half_kick(p, i, 0.5 * dt);
@@ -85,7 +82,6 @@ void System::advance(Control& control) {
       since_build2 = std::max(since_build2, (h * (s_new - s_build[i])).squaredNorm());
       since_refresh2 = std::max(since_refresh2, (h * (s_new - s_refresh[i])).squaredNorm());
     }
-    record_work(started);
   }
   // Sanity guard: a particle that jumps a whole skin in one step means dt is
   // far too large for the contact stiffness (the list itself is checked every
@@ -133,12 +129,6 @@ const ThreadPlan& System::thread_plan() {
 ThreadRange System::own_particles(std::size_t threads, std::size_t t) const {
   return plan_.fits(neighbors, particles.size(), threads) ? plan_.particles(t)
                                                           : even_range(particles.size(), threads, t);
-}
-
-void System::record_work(double started) {
-  const std::size_t threads = static_cast<std::size_t>(omp_get_num_threads());
-  if (threads > 1 && plan_.fits(neighbors, particles.size(), threads))
-    balance.record(static_cast<std::size_t>(omp_get_thread_num()), 0, omp_get_wtime() - started);
 }
 
 void System::compute_forces(double history_dt) { forces_then_kick(history_dt, false, 0.0); }
@@ -646,10 +636,14 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, double half
     for (std::size_t x = mine.begin; x < mine.end; x += kPairBlock)
       pair_block(x, std::min(mine.end, x + kPairBlock), planned, tid);
     if (planned) {
-      // (The time waiting at the barrier is not the thread's work.)
+      // The balance times the pairs alone: the barrier ends them, and the
+      // team waits there for the slower thread whatever the rest of the
+      // step takes. (Timing each thread's whole share instead gave the
+      // thread whose kick and drift stall on the lines the other one reads
+      // fewer pairs, and the other then waited for it: 71.4 vs 70.5 ns per
+      // particle-step, vCPUs far apart.)
       const double computed = omp_get_wtime() - started;
 #pragma omp barrier
-      const double finishing = omp_get_wtime();
       for (std::size_t slot = plan.shared_start[tid]; slot < plan.shared_start[tid + 1]; ++slot)
         finish_shared(slot);
       // This thread's particles have all their forces now (its shared ones
@@ -659,8 +653,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, double half
         const ThreadRange own = plan.particles(tid);
         for (std::size_t x = own.begin; x < own.end; ++x) half_kick(p, x, half_dt);
       }
-      if (threads > 1)
-        balance.record(tid, plan.pairs(tid).end - plan.pairs(tid).begin, computed + (omp_get_wtime() - finishing));
+      if (threads > 1) balance.record(tid, plan.pairs(tid).end - plan.pairs(tid).begin, computed);
     }
   }
   return planned_team;

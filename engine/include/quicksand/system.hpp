@@ -73,10 +73,7 @@ class System {
   void finish_shared(std::size_t slot);
   void add_pair(std::uint32_t i, std::uint32_t entry, Vec3& f, Vec3& tq) const;
   void gather_all_forces();
-  void kick(double half_dt);
-  // This thread's time since `started` on its share of the step, for the
-  // thread balance (when the team is the planned one).
-  void record_work(double started);
+  void kick(double half_dt);  // (for a team of another size than planned)
   // The plan for the current pairs and team size, rebuilt when stale.
   const ThreadPlan& thread_plan();
   // Thread t's particles: the plan's when it is the team's, else an even split.

@@ -23,10 +23,9 @@ class ThreadBalance {
   // The shares for a team of `threads` (equal until measured). Sizes the
   // timers, so call it before the team records.
   const std::vector<double>& shares(std::size_t threads);
-  // Thread t worked `seconds` on its share, in which it computed `pairs`
-  // pairs: the pair kernel records its pairs, the passes over the particles
-  // (whose ranges follow the same plan) only their time. Each thread its own
-  // entry: no two threads write the same one.
+  // Thread t computed `pairs` pairs in `seconds` (the pair phase of a step,
+  // which a barrier ends). Each thread its own entry: no two threads write
+  // the same one.
   void record(std::size_t t, std::size_t pairs, double seconds) {
     if (t >= pairs_.size()) return;
     pairs_[t] += pairs;
