@@ -46,7 +46,8 @@ const char* kBenchHelp =
     "  dense 3600-sphere sample of the paper's size distribution at 100 kPa.\n"
     "  --replicate K tiles the sample K x K x K for scaling runs.\n"
     "  --tangential mindlin_noslip times the no-slip law instead (closer to the\n"
-    "  peers' incremental laws, see bench/README.md).\n";
+    "  peers' incremental laws, see bench/README.md). The peak memory per\n"
+    "  sphere includes one neighbour-list rebuild (untimed), as a run has.\n";
 
 struct Args {
   std::vector<std::string> positional;

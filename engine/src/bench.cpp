@@ -86,6 +86,11 @@ int bench_command(const BenchOptions& o) {
       s.particles.size(), omp_get_max_threads(), static_cast<long long>(o.steps), c.contacts, s.neighbors.size(),
       s.neighbors.candidates.size(), static_cast<unsigned long long>(s.neighbors.builds),
       static_cast<unsigned long long>(s.neighbors.refreshes), to_string(s.law));
+  // The peak memory of a run includes its list rebuilds (the old and the new
+  // pairs side by side), which a short timed stretch may not reach: one
+  // more, untimed, and a step after it.
+  s.neighbors.build(s.particles, s.cell);
+  s.advance(utc);
   std::printf("ns_per_particle_step %.2f  steps_per_s %.1f  peak_rss_per_particle_bytes %.0f\n",
               secs * 1e9 / (n * static_cast<double>(o.steps)), static_cast<double>(o.steps) / secs,
               std::max(rss_before, peak_rss_kib()) * 1024.0 / n);
