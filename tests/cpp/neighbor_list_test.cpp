@@ -60,14 +60,19 @@ System lively_packing() {
   return dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
 }
 
+// Shear, stretch and some spin, the traceless part dominating: a shear
+// strain of ~0.5 over `steps` steps.
+Mat3 lively_gradient(double dt, int steps) {
+  Mat3 L;
+  L << 0.1, 0.6, 0.0, 0.1, -0.05, 0.2, -0.1, 0.0, -0.05;
+  return L * (0.8 / (steps * dt));
+}
+
 TEST(NeighborList, ContainsEveryTouchingPairUnderShearAndStretch) {
   System s = lively_packing();
   s.initialize();
-  Mat3 L;  // shear, stretch, some spin; traceless part dominates
-  L << 0.1, 0.6, 0.0, 0.1, -0.05, 0.2, -0.1, 0.0, -0.05;
   const int steps = 3000;
-  L *= 0.8 / (steps * s.dt);  // shear strain ~0.5 by the end
-  ConstantGradient control(L);
+  ConstantGradient control(lively_gradient(s.dt, steps));
   const std::uint64_t builds0 = s.neighbors.builds;
   int max_touching = 0;
   for (int k = 1; k <= steps; ++k) {
@@ -129,10 +134,7 @@ TEST(NeighborList, BuildHoldsExactlyThePairsWithinReach) {
 TEST(NeighborList, RebuildKeepsEachPairsStateWhereverItMoves) {
   System s = lively_packing();
   s.initialize();
-  Mat3 L;
-  L << 0.1, 0.6, 0.0, 0.1, -0.05, 0.2, -0.1, 0.0, -0.05;
-  L *= 0.8 / (3000 * s.dt);
-  ConstantGradient control(L);
+  ConstantGradient control(lively_gradient(s.dt, 3000));
   NeighborList& nl = s.neighbors;
   const auto branch = [&](std::size_t c) {
     return Vec3(s.cell.h() * (s.particles.s[nl.second[c]] + nl.shift[c].cast<double>() - s.particles.s[nl.first[c]]));
@@ -181,10 +183,7 @@ TEST(NeighborList, RebuildKeepsEachPairsStateWhereverItMoves) {
 TEST(NeighborList, CandidatesHoldEveryTouchingPairAtEveryStep) {
   System s = lively_packing();
   s.initialize();
-  Mat3 L;
-  L << 0.1, 0.6, 0.0, 0.1, -0.05, 0.2, -0.1, 0.0, -0.05;
-  L *= 0.8 / (3000 * s.dt);
-  ConstantGradient control(L);
+  ConstantGradient control(lively_gradient(s.dt, 3000));
   const NeighborList& nl = s.neighbors;
   std::size_t fewest = nl.size(), touching_checked = 0;
   for (int k = 1; k <= 3000; ++k) {
