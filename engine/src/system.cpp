@@ -36,22 +36,112 @@ void System::initialize(bool state_restored) {
 }
 
 namespace {
-// One particle's half kick; returns its new velocity (kept in registers by
-// the caller: reloading what was just stored stalls).
-inline Vec3 half_kick(Particles& p, std::size_t i, double half_dt) {
-  const Vec3 u = p.u[i] + half_dt * p.inv_mass[i] * p.force[i];
-  p.u[i] = u;
-  p.omega[i] += half_dt * p.inv_inertia[i] * p.torque[i];
-  return u;
+// A 3x3 matrix's entries, applied to a vector in Eigen's order, which is not
+// the same for every row: rows 0 and 1 (one SSE packet) as (M_r0 x0 + M_r1
+// x1) + M_r2 x2, row 2 as M_20 x0 + (M_21 x1 + M_22 x2). The bits depend on
+// it wherever M has off-diagonal entries (the preparation servo's h and L).
+struct MatrixEntries {
+  double m00, m01, m02, m10, m11, m12, m20, m21, m22;
+  explicit MatrixEntries(const Mat3& a)
+      : m00(a(0, 0)), m01(a(0, 1)), m02(a(0, 2)), m10(a(1, 0)), m11(a(1, 1)), m12(a(1, 2)),
+        m20(a(2, 0)), m21(a(2, 1)), m22(a(2, 2)) {}
+  void apply(double x0, double x1, double x2, double& y0, double& y1, double& y2) const {
+    y0 = (m00 * x0 + m01 * x1) + m02 * x2;
+    y1 = (m10 * x0 + m11 * x1) + m12 * x2;
+    y2 = m20 * x0 + (m21 * x1 + m22 * x2);
+  }
+};
+
+}  // namespace
+
+QUICKSAND_SIMD_BEGIN
+namespace {
+// The passes over the particles, as SIMD loops over particles with each
+// particle's operations those of the Eigen expressions they replace, in
+// their order: u + (dt/2 / m) F, omega + (dt/2 / I) T, s + dt (h^-1 u), and
+// |h (s - s_ref)|^2 as (x0^2 + x1^2) + x2^2. (Per particle in Eigen they
+// were a tenth of a step: 3-vectors leave most of a SIMD unit idle.)
+// Each a function of its own: an OpenMP-outlined loop would not carry the
+// SIMD target (quicksand/simd_target.hpp).
+
+// The half kick of particles [r.begin, r.end).
+void half_kick(Particles& p, ThreadRange r, double half_dt) {
+  double* u = p.u.data()->data();
+  double* w = p.omega.data()->data();
+  const double* f = p.force.data()->data();
+  const double* t = p.torque.data()->data();
+  const double* inv_mass = p.inv_mass.data();
+  const double* inv_inertia = p.inv_inertia.data();
+#pragma omp simd
+  for (std::size_t i = r.begin; i < r.end; ++i) {
+    const double a = half_dt * inv_mass[i], b = half_dt * inv_inertia[i];
+    for (std::size_t c = 0; c < 3; ++c) {
+      u[3 * i + c] = u[3 * i + c] + a * f[3 * i + c];
+      w[3 * i + c] = w[3 * i + c] + b * t[3 * i + c];
+    }
+  }
+}
+
+// The largest squared speed and displacements since the list's build and
+// refresh of a kick-and-drift pass.
+struct DriftMaxima {
+  double speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
+};
+
+// The half kick and the drift of particles [r.begin, r.end) with the cell
+// of the step's start; with references (tracked), the displacements too.
+template <bool tracked>
+DriftMaxima kick_and_drift(Particles& p, ThreadRange r, double dt, const MatrixEntries& dt_h_inv, const MatrixEntries& h,
+                           const Vec3* build_reference, const Vec3* refresh_reference) {
+  double* u = p.u.data()->data();
+  double* w = p.omega.data()->data();
+  double* s = p.s.data()->data();
+  const double* f = p.force.data()->data();
+  const double* t = p.torque.data()->data();
+  const double* inv_mass = p.inv_mass.data();
+  const double* inv_inertia = p.inv_inertia.data();
+  const double* sb = tracked ? build_reference->data() : nullptr;
+  const double* sr = tracked ? refresh_reference->data() : nullptr;
+  const double half_dt = 0.5 * dt;
+  double speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
+#pragma omp simd reduction(max : speed2, since_build2, since_refresh2)
+  for (std::size_t i = r.begin; i < r.end; ++i) {
+    const double a = half_dt * inv_mass[i], b = half_dt * inv_inertia[i];
+    const double u0 = u[3 * i] + a * f[3 * i];
+    const double u1 = u[3 * i + 1] + a * f[3 * i + 1];
+    const double u2 = u[3 * i + 2] + a * f[3 * i + 2];
+    u[3 * i] = u0;
+    u[3 * i + 1] = u1;
+    u[3 * i + 2] = u2;
+    for (std::size_t c = 0; c < 3; ++c) w[3 * i + c] = w[3 * i + c] + b * t[3 * i + c];
+    double v0, v1, v2;
+    dt_h_inv.apply(u0, u1, u2, v0, v1, v2);
+    const double s0 = s[3 * i] + v0, s1 = s[3 * i + 1] + v1, s2 = s[3 * i + 2] + v2;
+    s[3 * i] = s0;
+    s[3 * i + 1] = s1;
+    s[3 * i + 2] = s2;
+    const double speed = (u0 * u0 + u1 * u1) + u2 * u2;
+    speed2 = speed2 < speed ? speed : speed2;  // (std::max's order)
+    if constexpr (tracked) {
+      double d0, d1, d2;
+      h.apply(s0 - sb[3 * i], s1 - sb[3 * i + 1], s2 - sb[3 * i + 2], d0, d1, d2);
+      const double built = (d0 * d0 + d1 * d1) + d2 * d2;
+      h.apply(s0 - sr[3 * i], s1 - sr[3 * i + 1], s2 - sr[3 * i + 2], d0, d1, d2);
+      const double refreshed = (d0 * d0 + d1 * d1) + d2 * d2;
+      since_build2 = since_build2 < built ? built : since_build2;
+      since_refresh2 = since_refresh2 < refreshed ? refreshed : since_refresh2;
+    }
+  }
+  return {speed2, since_build2, since_refresh2};
 }
 }  // namespace
+QUICKSAND_SIMD_END
 
 void System::kick(double half_dt) {
   Particles& p = particles;
 #pragma omp parallel
   {
-    const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
-    for (std::size_t i = mine.begin; i < mine.end; ++i) half_kick(p, i, half_dt);
+    half_kick(p, own_particles(omp_get_num_threads(), omp_get_thread_num()), half_dt);
   }
 }
 
@@ -66,22 +156,19 @@ void System::advance(Control& control) {
   const std::size_t n = particles.size();
   Particles& p = particles;
   const bool tracked = neighbors.tracks(p);
-  const Mat3 h = cell.h();
+  // (Eigen evaluates dt (h^-1 u) as the product of dt h^-1 and u.)
+  const MatrixEntries h_entries(cell.h()), dt_h_inv_entries(Mat3(dt * h_inv));
   const Vec3* s_build = tracked ? neighbors.reference_positions().data() : nullptr;
   const Vec3* s_refresh = tracked ? neighbors.refresh_positions().data() : nullptr;
   double max_speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
 #pragma omp parallel reduction(max : max_speed2, since_build2, since_refresh2)
   {
     const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
-    for (std::size_t i = mine.begin; i < mine.end; ++i) {
-      const Vec3 u = half_kick(p, i, 0.5 * dt);
-      const Vec3 s_new = p.s[i] + dt * (h_inv * u);
-      p.s[i] = s_new;
-      max_speed2 = std::max(max_speed2, u.squaredNorm());
-      if (!tracked) continue;
-      since_build2 = std::max(since_build2, (h * (s_new - s_build[i])).squaredNorm());
-      since_refresh2 = std::max(since_refresh2, (h * (s_new - s_refresh[i])).squaredNorm());
-    }
+    const DriftMaxima m = tracked ? kick_and_drift<true>(p, mine, dt, dt_h_inv_entries, h_entries, s_build, s_refresh)
+                                  : kick_and_drift<false>(p, mine, dt, dt_h_inv_entries, h_entries, nullptr, nullptr);
+    max_speed2 = m.speed2;
+    since_build2 = m.since_build2;
+    since_refresh2 = m.since_refresh2;
   }
   // Sanity guard: a particle that jumps a whole skin in one step means dt is
   // far too large for the contact stiffness (the list itself is checked every
@@ -212,22 +299,6 @@ struct TouchingBlock {
   double touched[kPairBlock];
   // Stage 5: the pair's force on i and n x (tangential force).
   double fx[kPairBlock], fy[kPairBlock], fz[kPairBlock], mx[kPairBlock], my[kPairBlock], mz[kPairBlock];
-};
-
-// A 3x3 matrix's entries, applied to a vector in Eigen's order, which is not
-// the same for every row: rows 0 and 1 (one SSE packet) as (M_r0 x0 + M_r1
-// x1) + M_r2 x2, row 2 as M_20 x0 + (M_21 x1 + M_22 x2). The bits depend on
-// it wherever M has off-diagonal entries (the preparation servo's h and L).
-struct MatrixEntries {
-  double m00, m01, m02, m10, m11, m12, m20, m21, m22;
-  explicit MatrixEntries(const Mat3& a)
-      : m00(a(0, 0)), m01(a(0, 1)), m02(a(0, 2)), m10(a(1, 0)), m11(a(1, 1)), m12(a(1, 2)),
-        m20(a(2, 0)), m21(a(2, 1)), m22(a(2, 2)) {}
-  void apply(double x0, double x1, double x2, double& y0, double& y1, double& y2) const {
-    y0 = (m00 * x0 + m01 * x1) + m02 * x2;
-    y1 = (m10 * x0 + m11 * x1) + m12 * x2;
-    y2 = m20 * x0 + (m21 * x1 + m22 * x2);
-  }
 };
 
 // x projected into the plane normal to n, then turned by `twist` about n
@@ -649,10 +720,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, double half
       // This thread's particles have all their forces now (its shared ones
       // it has just finished, the others only its pairs touch): the step's
       // closing kick needs no other thread, and no region of its own.
-      if (kick_after) {
-        const ThreadRange own = plan.particles(tid);
-        for (std::size_t x = own.begin; x < own.end; ++x) half_kick(p, x, half_dt);
-      }
+      if (kick_after) half_kick(p, plan.particles(tid), half_dt);
       if (threads > 1) balance.record(tid, plan.pairs(tid).end - plan.pairs(tid).begin, computed);
     }
   }
