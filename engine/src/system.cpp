@@ -11,6 +11,7 @@
 #include "quicksand/contact/mindlin_deresiewicz.hpp"
 #include "quicksand/contact/mindlin_noslip.hpp"
 #include "quicksand/control/control.hpp"
+#include "quicksand/matrix_entries.hpp"
 #include "quicksand/simd_target.hpp"
 #if defined(QUICKSAND_SIMD_INTRINSICS)
 #include <immintrin.h>
@@ -34,25 +35,6 @@ void System::initialize(bool state_restored) {
   neighbors.build(particles, cell);
   compute_forces(0.0);
 }
-
-namespace {
-// A 3x3 matrix's entries, applied to a vector in Eigen's order, which is not
-// the same for every row: rows 0 and 1 (one SSE packet) as (M_r0 x0 + M_r1
-// x1) + M_r2 x2, row 2 as M_20 x0 + (M_21 x1 + M_22 x2). The bits depend on
-// it wherever M has off-diagonal entries (the preparation servo's h and L).
-struct MatrixEntries {
-  double m00, m01, m02, m10, m11, m12, m20, m21, m22;
-  explicit MatrixEntries(const Mat3& a)
-      : m00(a(0, 0)), m01(a(0, 1)), m02(a(0, 2)), m10(a(1, 0)), m11(a(1, 1)), m12(a(1, 2)),
-        m20(a(2, 0)), m21(a(2, 1)), m22(a(2, 2)) {}
-  void apply(double x0, double x1, double x2, double& y0, double& y1, double& y2) const {
-    y0 = (m00 * x0 + m01 * x1) + m02 * x2;
-    y1 = (m10 * x0 + m11 * x1) + m12 * x2;
-    y2 = m20 * x0 + (m21 * x1 + m22 * x2);
-  }
-};
-
-}  // namespace
 
 QUICKSAND_SIMD_BEGIN
 namespace {
