@@ -40,9 +40,10 @@ QUICKSAND_SIMD_BEGIN
 namespace {
 // The passes over the particles, as SIMD loops over particles with each
 // particle's operations those of the Eigen expressions they replace, in
-// their order: u + (dt/2 / m) F, omega + (dt/2 / I) T, s + dt (h^-1 u), and
-// |h (s - s_ref)|^2 as (x0^2 + x1^2) + x2^2. (Per particle in Eigen they
-// were a tenth of a step: 3-vectors leave most of a SIMD unit idle.)
+// their order: u + (dt/2 m^-1) F, omega + (dt/2 I^-1) T, s + dt (h^-1 u)
+// (which Eigen evaluates as s + (dt h^-1) u), and |h (s - s_ref)|^2 as
+// (x0^2 + x1^2) + x2^2. (Per particle in Eigen they were a tenth of a
+// step: 3-vectors leave most of a SIMD unit idle.)
 // Each a function of its own: an OpenMP-outlined loop would not carry the
 // SIMD target (quicksand/simd_target.hpp).
 
