@@ -101,14 +101,15 @@ void NeighborList::build(Particles& p, const Cell& cell) {
   new_touching.clear();
   // Room for the list to grow by n pairs, allocated only when less than
   // n / 2 is left (the list's size drifts a little from build to build).
+  std::vector<std::uint32_t>& source = w.source;  // each new pair's old index, or kNew
+  source.clear();
   if (new_first.capacity() < first.size() + n / 2) {
     new_first.reserve(first.size() + n);
     new_second.reserve(first.size() + n);
     new_shift.reserve(first.size() + n);
     new_touching.reserve(first.size() + n);
+    source.reserve(first.size() + n);
   }
-  std::vector<std::uint32_t>& source = w.source;  // each new pair's old index, or kNew
-  source.clear();
   std::vector<PairKey>& found = w.found;
   // The pairs (i, j > i) within reach among bin_members[from, to).
   const auto search = [&](std::size_t i, std::uint32_t from, std::uint32_t to) {
@@ -171,8 +172,8 @@ void NeighborList::build(Particles& p, const Cell& cell) {
 }
 
 // The contact states move to the new pairs within their own array: a second
-// copy of the largest per-pair array would be a third of the peak memory of
-// a large sample. A pair kept from the old list keeps its rank among the
+// copy of the largest per-pair array was a quarter of the peak memory of a
+// large sample. A pair kept from the old list keeps its rank among the
 // kept pairs (both lists are sorted by (i, j, shift), and a wrap adds the
 // same integers to all shifts of a pair), so sources rise with the new index:
 // the states that move down are moved in ascending order, those that move
