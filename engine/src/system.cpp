@@ -47,21 +47,34 @@ namespace {
 // Each a function of its own: an OpenMP-outlined loop would not carry the
 // SIMD target (quicksand/simd_target.hpp).
 
+// One particle's half kick on the raw arrays; its new velocity is also
+// returned (kept in registers by the drift).
+struct HalfKick {
+  double* u;
+  double* w;
+  const double *f, *t, *inv_mass, *inv_inertia;
+  explicit HalfKick(Particles& p)
+      : u(p.u.data()->data()), w(p.omega.data()->data()), f(p.force.data()->data()),
+        t(p.torque.data()->data()), inv_mass(p.inv_mass.data()), inv_inertia(p.inv_inertia.data()) {}
+  void apply(std::size_t i, double half_dt, double& u0, double& u1, double& u2) const {
+    const double a = half_dt * inv_mass[i], b = half_dt * inv_inertia[i];
+    u0 = u[3 * i] + a * f[3 * i];
+    u1 = u[3 * i + 1] + a * f[3 * i + 1];
+    u2 = u[3 * i + 2] + a * f[3 * i + 2];
+    u[3 * i] = u0;
+    u[3 * i + 1] = u1;
+    u[3 * i + 2] = u2;
+    for (std::size_t c = 0; c < 3; ++c) w[3 * i + c] = w[3 * i + c] + b * t[3 * i + c];
+  }
+};
+
 // The half kick of particles [r.begin, r.end).
 void half_kick(Particles& p, ThreadRange r, double half_dt) {
-  double* u = p.u.data()->data();
-  double* w = p.omega.data()->data();
-  const double* f = p.force.data()->data();
-  const double* t = p.torque.data()->data();
-  const double* inv_mass = p.inv_mass.data();
-  const double* inv_inertia = p.inv_inertia.data();
+  const HalfKick kick(p);
 #pragma omp simd
   for (std::size_t i = r.begin; i < r.end; ++i) {
-    const double a = half_dt * inv_mass[i], b = half_dt * inv_inertia[i];
-    for (std::size_t c = 0; c < 3; ++c) {
-      u[3 * i + c] = u[3 * i + c] + a * f[3 * i + c];
-      w[3 * i + c] = w[3 * i + c] + b * t[3 * i + c];
-    }
+    double u0, u1, u2;
+    kick.apply(i, half_dt, u0, u1, u2);
   }
 }
 
@@ -76,27 +89,16 @@ struct DriftMaxima {
 template <bool tracked>
 DriftMaxima kick_and_drift(Particles& p, ThreadRange r, double dt, const MatrixEntries& dt_h_inv, const MatrixEntries& h,
                            const Vec3* build_reference, const Vec3* refresh_reference) {
-  double* u = p.u.data()->data();
-  double* w = p.omega.data()->data();
+  const HalfKick kick(p);
   double* s = p.s.data()->data();
-  const double* f = p.force.data()->data();
-  const double* t = p.torque.data()->data();
-  const double* inv_mass = p.inv_mass.data();
-  const double* inv_inertia = p.inv_inertia.data();
   const double* sb = tracked ? build_reference->data() : nullptr;
   const double* sr = tracked ? refresh_reference->data() : nullptr;
   const double half_dt = 0.5 * dt;
   double speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
 #pragma omp simd reduction(max : speed2, since_build2, since_refresh2)
   for (std::size_t i = r.begin; i < r.end; ++i) {
-    const double a = half_dt * inv_mass[i], b = half_dt * inv_inertia[i];
-    const double u0 = u[3 * i] + a * f[3 * i];
-    const double u1 = u[3 * i + 1] + a * f[3 * i + 1];
-    const double u2 = u[3 * i + 2] + a * f[3 * i + 2];
-    u[3 * i] = u0;
-    u[3 * i + 1] = u1;
-    u[3 * i + 2] = u2;
-    for (std::size_t c = 0; c < 3; ++c) w[3 * i + c] = w[3 * i + c] + b * t[3 * i + c];
+    double u0, u1, u2;
+    kick.apply(i, half_dt, u0, u1, u2);
     double v0, v1, v2;
     dt_h_inv.apply(u0, u1, u2, v0, v1, v2);
     const double s0 = s[3 * i] + v0, s1 = s[3 * i + 1] + v1, s2 = s[3 * i + 2] + v2;
