@@ -8,8 +8,7 @@
 namespace qs {
 
 bool NeighborList::PairKey::operator<(const PairKey& o) const {
-  if (j != o.j) return j < o.j;
-  return std::lexicographical_compare(k.data(), k.data() + 3, o.k.data(), o.k.data() + 3);
+  return j != o.j ? j < o.j : k < o.k;
 }
 
 void NeighborList::build(Particles& p, const Cell& cell) {
@@ -93,7 +92,7 @@ void NeighborList::build(Particles& p, const Cell& cell) {
 
   const Mat3& h = cell.h();
   std::vector<std::uint32_t>&new_first = w.first, &new_second = w.second;
-  std::vector<Vec3i>& new_shift = w.shift;
+  std::vector<ImageShift>& new_shift = w.shift;
   std::vector<std::uint8_t>& new_touching = w.touching;
   new_first.clear();
   new_second.clear();
@@ -121,7 +120,7 @@ void NeighborList::build(Particles& p, const Cell& cell) {
       for (int a = 0; a < 3; ++a) k[a] = -static_cast<int>(std::nearbyint(ds[a]));
       const Vec3 d = h * (ds + k.cast<double>());
       const double reach = p.radius[i] + p.radius[j] + skin;
-      if (d.squaredNorm() < reach * reach) found.push_back(PairKey{j, k});
+      if (d.squaredNorm() < reach * reach) found.push_back(PairKey{j, ImageShift(k)});
     }
   };
   for (std::size_t i = 0; i < n; ++i) {
@@ -147,8 +146,9 @@ void NeighborList::build(Particles& p, const Cell& cell) {
     for (const PairKey& key : found) {
       // The same pair in the old list, its shift re-keyed to the wraps.
       std::uint32_t from = kNew;
+      const Vec3i was = key.k.vector() - wrap[key.j] + wrap[i];
       for (std::uint32_t m = old_offset[i]; m < old_offset[i + 1]; ++m)
-        if (second[m] == key.j && shift[m] + wrap[key.j] - wrap[i] == key.k) {
+        if (second[m] == key.j && shift[m].vector() == was) {
           from = m;
           break;
         }
@@ -200,7 +200,7 @@ void NeighborList::carry_states_over(const std::vector<std::uint32_t>& source) {
 }
 
 void NeighborList::restore(const Particles& p, const Cell& cell, std::vector<std::uint32_t> i,
-                           std::vector<std::uint32_t> j, std::vector<Vec3i> k,
+                           std::vector<std::uint32_t> j, std::vector<ImageShift> k,
                            std::vector<ContactState> states, std::vector<std::uint8_t> touching_now) {
   first = std::move(i);
   second = std::move(j);
@@ -252,7 +252,7 @@ void NeighborList::refresh(const Particles& p, const Cell& cell) {
   for (std::size_t c = 0; c < first.size(); ++c) {
     const std::uint32_t i = first[c], j = second[c];
     const double reach = p.radius[i] + p.radius[j] + gap;
-    const Vec3 d = h * (p.s[j] + shift[c].cast<double>() - p.s[i]);
+    const Vec3 d = h * (p.s[j] + shift[c].vector().cast<double>() - p.s[i]);
     if (touching[c] || d.squaredNorm() < reach * reach) candidates.push_back(static_cast<std::uint32_t>(c));
   }
   candidate_first.resize(candidates.size());

@@ -306,7 +306,7 @@ Vec3 System::contact_normal(std::size_t c) const {
   if (!nl.touching[c]) return Vec3::Zero();
   const Vec3& si = particles.s[nl.first[c]];
   const Vec3& sj = particles.s[nl.second[c]];
-  const Vec3i& k = nl.shift[c];
+  const Vec3i k = nl.shift[c].vector();
   double d0, d1, d2;
   MatrixEntries(cell.h()).apply((sj[0] + k[0]) - si[0], (sj[1] + k[1]) - si[1], (sj[2] + k[2]) - si[2], d0, d1, d2);
   const double dist = std::sqrt((d0 * d0 + d1 * d1) + d2 * d2);
@@ -352,7 +352,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, double half
     // more than the rest of this stage.
     const std::size_t pairs = x_end - x_begin;
     const double* s_all = p.s.data()->data();
-    const int* shift_all = nl.candidate_shift.data()->data() + 3 * x_begin;
+    const ImageShift* shift_all = nl.candidate_shift.data() + x_begin;
     const std::uint32_t* first_all = nl.candidate_first.data() + x_begin;
     const std::uint32_t* second_all = nl.candidate_second.data() + x_begin;
     double dx[kPairBlock], dy[kPairBlock], dz[kPairBlock], dist2[kPairBlock], touching[kPairBlock];
@@ -371,9 +371,10 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, double half
 #pragma omp simd
     for (std::size_t q = 0; q < pairs; ++q) {
       const std::size_t i = first_all[q], j = second_all[q];
-      const double x0 = (s_all[3 * j] + shift_all[3 * q]) - s_all[3 * i];
-      const double x1 = (s_all[3 * j + 1] + shift_all[3 * q + 1]) - s_all[3 * i + 1];
-      const double x2 = (s_all[3 * j + 2] + shift_all[3 * q + 2]) - s_all[3 * i + 2];
+      const std::uint32_t image = shift_all[q].code();
+      const double x0 = (s_all[3 * j] + ImageShift::component(image, 0)) - s_all[3 * i];
+      const double x1 = (s_all[3 * j + 1] + ImageShift::component(image, 1)) - s_all[3 * i + 1];
+      const double x2 = (s_all[3 * j + 2] + ImageShift::component(image, 2)) - s_all[3 * i + 2];
       double d0, d1, d2;
       h_entries.apply(x0, x1, x2, d0, d1, d2);
       const double rsum = p.radius[i] + p.radius[j];

@@ -129,7 +129,7 @@ TEST(ContactPipelineBits, SameBitsAsTheEigenExpressionWithAFullVelocityGradient)
     // The contact law as one Eigen expression per quantity (the engine's
     // pair-at-a-time formulation), for a fresh contact under the no-slip law.
     const Particles& p = s.particles;
-    const Vec3 d = s.cell.h() * (p.s[1] + s.neighbors.shift[pc].cast<double>() - p.s[0]);
+    const Vec3 d = s.cell.h() * (p.s[1] + s.neighbors.shift[pc].vector().cast<double>() - p.s[0]);
     const double ri = p.radius[0], rj = p.radius[1], rsum = ri + rj;
     const double dd = std::sqrt(d.squaredNorm());
     const Vec3 n = d / dd;

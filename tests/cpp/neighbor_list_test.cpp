@@ -34,7 +34,7 @@ int check_all_touching_pairs(const System& s, int step) {
             bool found = false;
             for (std::size_t c = 0; c < s.neighbors.size(); ++c) {
               if (s.neighbors.first[c] != i || s.neighbors.second[c] != j) continue;
-              const Vec3 dl = s.cell.h() * (ds + s.neighbors.shift[c].cast<double>());
+              const Vec3 dl = s.cell.h() * (ds + s.neighbors.shift[c].vector().cast<double>());
               if ((dl - d).norm() <= 1e-12 * rsum) {
                 found = true;
                 EXPECT_NEAR(s.pair_overlap[c], rsum - d.norm(), 1e-12 * rsum);
@@ -137,7 +137,7 @@ TEST(NeighborList, RebuildKeepsEachPairsStateWhereverItMoves) {
   ConstantGradient control(lively_gradient(s.dt, 3000));
   NeighborList& nl = s.neighbors;
   const auto branch = [&](std::size_t c) {
-    return Vec3(s.cell.h() * (s.particles.s[nl.second[c]] + nl.shift[c].cast<double>() - s.particles.s[nl.first[c]]));
+    return Vec3(s.cell.h() * (s.particles.s[nl.second[c]] + nl.shift[c].vector().cast<double>() - s.particles.s[nl.first[c]]));
   };
   std::size_t moved_down = 0, moved_up = 0, fresh = 0, kept_touching = 0;
   for (int step = 1; step <= 3000; ++step) {
@@ -203,7 +203,7 @@ TEST(NeighborList, CandidatesHoldEveryTouchingPairAtEveryStep) {
     }
     for (std::size_t c = 0; c < nl.size(); ++c) {
       const std::uint32_t i = nl.first[c], j = nl.second[c];
-      const Vec3 d = s.cell.h() * (s.particles.s[j] + nl.shift[c].cast<double>() - s.particles.s[i]);
+      const Vec3 d = s.cell.h() * (s.particles.s[j] + nl.shift[c].vector().cast<double>() - s.particles.s[i]);
       const double rsum = s.particles.radius[i] + s.particles.radius[j];
       if (d.squaredNorm() >= rsum * rsum) continue;
       ++touching_checked;
@@ -350,7 +350,7 @@ TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
   long c = find_pair(s, 0, 1);
   ASSERT_GE(c, 0);
   ASSERT_GT(s.pair_overlap[c], 0.0);
-  const Vec3i k0 = s.neighbors.shift[c];
+  const Vec3i k0 = s.neighbors.shift[c].vector();
   // Load tangentially by moving sphere 1 along y.
   const Vec3 v = Vec3(0, 1, 0) * (0.2 * ov / (200 * s.dt));
   for (int k = 0; k < 200; ++k) {
@@ -369,7 +369,7 @@ TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
   EXPECT_LT(s.particles.s[0].x(), 1.0) << "build did not wrap";
   c = find_pair(s, 0, 1);
   ASSERT_GE(c, 0);
-  EXPECT_NE(s.neighbors.shift[c], k0) << "the image shift must change with the wrap";
+  EXPECT_NE(s.neighbors.shift[c].vector(), k0) << "the image shift must change with the wrap";
   const ContactState& after = s.neighbors.state[c];
   EXPECT_EQ(after.tangential_force, before.tangential_force);
   EXPECT_EQ(after.axis, before.axis);

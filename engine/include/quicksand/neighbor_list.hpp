@@ -10,6 +10,7 @@
 
 #include "quicksand/cell.hpp"
 #include "quicksand/contact/contact_state.hpp"
+#include "quicksand/image_shift.hpp"
 #include "quicksand/particles.hpp"
 
 namespace qs {
@@ -18,7 +19,7 @@ class NeighborList {
  public:
   // Pairs, sorted by (i, j, shift): this order fixes the summation order.
   std::vector<std::uint32_t> first, second;
-  std::vector<Vec3i> shift;
+  std::vector<ImageShift> shift;
   std::vector<ContactState> state;
   std::vector<std::uint8_t> touching;  // 1 if the pair touched at the last force computation
 
@@ -33,7 +34,7 @@ class NeighborList {
   std::vector<std::uint32_t> candidates;
   // Their first, second and shift, side by side (the step reads them in order).
   std::vector<std::uint32_t> candidate_first, candidate_second;
-  std::vector<Vec3i> candidate_shift;
+  std::vector<ImageShift> candidate_shift;
 
   double skin = 0.0;
   std::uint64_t builds = 0, refreshes = 0;
@@ -64,7 +65,7 @@ class NeighborList {
   // build reference and the candidates are those of the current state, so
   // no rebuild is due immediately.
   void restore(const Particles& p, const Cell& cell, std::vector<std::uint32_t> i,
-               std::vector<std::uint32_t> j, std::vector<Vec3i> k,
+               std::vector<std::uint32_t> j, std::vector<ImageShift> k,
                std::vector<ContactState> states, std::vector<std::uint8_t> touching_now);
 
   const std::vector<Vec3>& reference_positions() const { return s_build_; }
@@ -83,7 +84,7 @@ class NeighborList {
   // A pair as a particle's neighbour: the other particle and its image shift.
   struct PairKey {
     std::uint32_t j;
-    Vec3i k;
+    ImageShift k;
     bool operator<(const PairKey& o) const;
   };
   // build()'s working arrays, kept with their capacity from build to build:
@@ -98,7 +99,7 @@ class NeighborList {
     std::vector<std::uint32_t> particle_bin;
     std::vector<PairKey> found;
     std::vector<std::uint32_t> first, second;
-    std::vector<Vec3i> shift;
+    std::vector<ImageShift> shift;
     std::vector<std::uint8_t> touching;
   };
   BuildScratch scratch_;

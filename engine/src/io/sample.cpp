@@ -197,13 +197,14 @@ bool read_state(hid_t group, System& s) {
   const auto sliding = h5::read_int8s(group, "contacts/sliding", {m});
   const auto touching = h5::read_int8s(group, "contacts/touching", {m});
   std::vector<std::uint32_t> first(m), second(m);
-  std::vector<Vec3i> k(m);
+  std::vector<ImageShift> k(m);
   std::vector<ContactState> st(m);
   std::vector<std::uint8_t> touching_now(m);
   for (std::size_t c = 0; c < m; ++c) {
     first[c] = static_cast<std::uint32_t>(pairs[2 * c]);
     second[c] = static_cast<std::uint32_t>(pairs[2 * c + 1]);
-    for (int a = 0; a < 3; ++a) k[c][a] = static_cast<int>(shift[3 * c + a]);
+    k[c] = ImageShift(Vec3i(static_cast<int>(shift[3 * c]), static_cast<int>(shift[3 * c + 1]),
+                            static_cast<int>(shift[3 * c + 2])));
     if (mode[c] < 0 || mode[c] > 2) throw Error("sample: contacts/mode row " + std::to_string(c) + " is not 0, 1 or 2");
     st[c].tangential_force = tf[c];
     st[c].axis = axis[c];
