@@ -164,7 +164,6 @@ void NeighborList::build(Particles& p, const Cell& cell) {
   second.swap(new_second);
   shift.swap(new_shift);
   touching.swap(new_touching);
-  index_members(n);
   ++layout;
   set_reference(p.s, h);
   refresh(p, cell);
@@ -209,25 +208,8 @@ void NeighborList::restore(const Particles& p, const Cell& cell, std::vector<std
   touching = std::move(touching_now);
   ++layout;
   max_radius_ = p.size() ? p.max_radius() : 0.0;
-  index_members(p.size());
   set_reference(p.s, cell.h());
   refresh(p, cell);
-}
-
-void NeighborList::index_members(std::size_t n_particles) {
-  member_offset.assign(n_particles + 1, 0);
-  for (std::size_t m = 0; m < first.size(); ++m) {
-    ++member_offset[first[m] + 1];
-    ++member_offset[second[m] + 1];
-  }
-  std::partial_sum(member_offset.begin(), member_offset.end(), member_offset.begin());
-  member_entry.resize(2 * first.size());
-  std::vector<std::uint32_t>& fill = scratch_.fill;
-  fill.assign(member_offset.begin(), member_offset.end() - 1);
-  for (std::size_t m = 0; m < first.size(); ++m) {
-    member_entry[fill[first[m]]++] = static_cast<std::uint32_t>(2 * m);
-    member_entry[fill[second[m]]++] = static_cast<std::uint32_t>(2 * m + 1);
-  }
 }
 
 NeighborList::Due NeighborList::due_after(double since_build2, double since_refresh2, const Cell& cell) const {

@@ -238,15 +238,10 @@ void System::forces_then_kick(double history_dt, bool kick_after, double half_dt
 // The rest of each shared particle's sum, from its partial sum on: the
 // pairs after the range of the thread that started it, in pair order.
 void System::finish_shared(std::size_t slot) {
-  const NeighborList& nl = neighbors;
   const std::uint32_t i = plan_.shared_particle[slot];
-  const std::size_t resume = plan_.shared_resume[slot];
   Vec3 f = partial_force_[slot], tq = partial_torque_[slot];
-  for (std::uint32_t e = nl.member_offset[i]; e < nl.member_offset[i + 1]; ++e) {
-    const std::uint32_t entry = nl.member_entry[e], c = entry >> 1;
-    if (c < resume) continue;
-    add_pair(i, entry, f, tq);
-  }
+  for (std::size_t e = plan_.shared_entry_start[slot]; e < plan_.shared_entry_start[slot + 1]; ++e)
+    add_pair(i, plan_.shared_entries[e], f, tq);
   particles.force[i] = f;
   particles.torque[i] = tq;
 }
@@ -715,8 +710,8 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, double half
 
 QUICKSAND_SIMD_END
 
-// One pair's part of particle i's force and torque (entry as in
-// NeighborList::member_entry).
+// One pair's part of particle i's force and torque (entry: 2 * pair + 1
+// if i is the pair's `second`).
 void System::add_pair(std::uint32_t i, std::uint32_t entry, Vec3& f, Vec3& tq) const {
   const std::uint32_t c = entry >> 1;
   if (entry & 1u)  // i is `second`: it feels the reaction
@@ -728,17 +723,20 @@ void System::add_pair(std::uint32_t i, std::uint32_t entry, Vec3& f, Vec3& tq) c
   tq += (particles.radius[i] - 0.5 * pair_overlap[c]) * pair_moment[c];
 }
 
+// Every particle's sum over its pairs in ascending pair order: one pass
+// over the pairs in order (serial: a team of another size than planned is
+// the exception, and this needs no index of each particle's pairs).
 void System::gather_all_forces() {
   Particles& p = particles;
   const NeighborList& nl = neighbors;
-  const std::size_t n = p.size();
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 f = Vec3::Zero(), tq = Vec3::Zero();
-    for (std::uint32_t e = nl.member_offset[i]; e < nl.member_offset[i + 1]; ++e)
-      add_pair(static_cast<std::uint32_t>(i), nl.member_entry[e], f, tq);
-    p.force[i] = f;
-    p.torque[i] = tq;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.force[i].setZero();
+    p.torque[i].setZero();
+  }
+  for (std::size_t c = 0; c < nl.size(); ++c) {
+    const auto entry = static_cast<std::uint32_t>(2 * c);
+    add_pair(nl.first[c], entry, p.force[nl.first[c]], p.torque[nl.first[c]]);
+    add_pair(nl.second[c], entry + 1, p.force[nl.second[c]], p.torque[nl.second[c]]);
   }
 }
 

@@ -53,7 +53,31 @@ void ThreadPlan::build(const NeighborList& nl, std::size_t n_particles, std::siz
     shared_resume.push_back(pair_start_[first_thread[x] + 1]);
   }
   while (owner < threads_) shared_start[++owner] = shared_particle.size();
+  index_shared_pairs(nl);
   layout_ = nl.layout;
+}
+
+// Counted, then filled, in ascending pair order; no pair before the second
+// thread's range resumes a sum.
+void ThreadPlan::index_shared_pairs(const NeighborList& nl) {
+  const std::size_t m = nl.size(), shared = shared_particle.size();
+  shared_entry_start.assign(shared + 1, 0);
+  const std::size_t from = shared == 0 ? m : pair_start_[1];
+  const auto resumed = [&](std::uint32_t x, std::size_t c) {
+    return slot[x] != kNotShared && c >= shared_resume[slot[x]];
+  };
+  for (std::size_t c = from; c < m; ++c) {
+    if (resumed(nl.first[c], c)) ++shared_entry_start[slot[nl.first[c]] + 1];
+    if (resumed(nl.second[c], c)) ++shared_entry_start[slot[nl.second[c]] + 1];
+  }
+  for (std::size_t k = 0; k < shared; ++k) shared_entry_start[k + 1] += shared_entry_start[k];
+  shared_entries.resize(shared_entry_start[shared]);
+  std::vector<std::size_t> fill(shared_entry_start.begin(), shared_entry_start.end() - 1);
+  for (std::size_t c = from; c < m; ++c) {
+    const auto entry = static_cast<std::uint32_t>(2 * c);
+    if (resumed(nl.first[c], c)) shared_entries[fill[slot[nl.first[c]]]++] = entry;
+    if (resumed(nl.second[c], c)) shared_entries[fill[slot[nl.second[c]]]++] = entry + 1;
+  }
 }
 
 }  // namespace qs

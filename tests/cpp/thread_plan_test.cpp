@@ -1,6 +1,6 @@
 // The thread plan against its definition, recomputed here by brute force
 // from the pairs: ranges, which particles are shared, where each shared sum
-// starts and resumes. And the one
+// starts and resumes, and the pairs it resumes with. And the one
 // path no thread count reaches: a team smaller than planned.
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -92,12 +92,22 @@ TEST(ThreadPlan, MatchesItsDefinitionForEveryTeamSize) {
       EXPECT_EQ(plan.shared_particle[k], x);
       EXPECT_EQ(plan.shared_first_thread[k], *touched_by[x].begin());
       EXPECT_EQ(plan.shared_resume[k], plan.pairs(*touched_by[x].begin()).end);
+      // The rest of its sum: its pairs from the resume on, ascending.
+      std::vector<std::uint32_t> rest;
+      for (std::size_t c = plan.shared_resume[k]; c < m; ++c)
+        if (nl.first[c] == x || nl.second[c] == x)
+          rest.push_back(static_cast<std::uint32_t>(2 * c + (nl.second[c] == x ? 1 : 0)));
+      EXPECT_FALSE(rest.empty());
+      const std::vector<std::uint32_t> indexed(plan.shared_entries.begin() + plan.shared_entry_start[k],
+                                               plan.shared_entries.begin() + plan.shared_entry_start[k + 1]);
+      EXPECT_EQ(indexed, rest) << "particle " << x << ", " << threads << " threads";
       EXPECT_GE(k, plan.shared_start[own]);
       EXPECT_LT(k, plan.shared_start[own + 1]);
       three_threads_in_one_sum |= touched_by[x].size() >= 3;
     }
     EXPECT_EQ(plan.shared_particle.size(), shared);
     EXPECT_EQ(plan.shared_start[threads], shared);
+    EXPECT_EQ(plan.shared_entry_start.size(), shared + 1);
     if (threads == 1) {
       EXPECT_EQ(shared, 0u);
     } else {

@@ -23,10 +23,6 @@ class NeighborList {
   std::vector<ContactState> state;
   std::vector<std::uint8_t> touching;  // 1 if the pair touched at the last force computation
 
-  // For every particle, the pairs it belongs to in ascending pair order.
-  // Entry = 2 * pair + (1 if the particle is `second`).
-  std::vector<std::uint32_t> member_offset, member_entry;
-
   // The pairs that can touch before the next refresh, ascending: those that
   // touched or were within margin() of touching when the list was last
   // refreshed. The step computes only these; all others are apart and their
@@ -78,7 +74,6 @@ class NeighborList {
   }
 
  private:
-  void index_members(std::size_t n_particles);
   static constexpr std::uint32_t kNew = ~std::uint32_t{0};  // a pair not in the old list
   void carry_states_over(const std::vector<std::uint32_t>& source);
   // A pair as a particle's neighbour: the other particle and its image shift.

@@ -45,11 +45,19 @@ class ThreadPlan {
   // start its sum, and the first pair after that thread's range.
   std::vector<std::uint32_t> shared_particle, shared_first_thread;
   std::vector<std::size_t> shared_resume;
+  // Per shared particle (by slot): its pairs from shared_resume on, the
+  // rest of its sum, ascending, as entries 2 * pair + (1 if it is
+  // `second`): shared_entries[shared_entry_start[slot] ..
+  // shared_entry_start[slot + 1]). (Only the shared particles need an index
+  // of their pairs: one for every particle was 35 B/sphere.)
+  std::vector<std::uint32_t> shared_entries;
+  std::vector<std::size_t> shared_entry_start;
   // The slots of the shared particles in thread t's particle range:
   // [shared_start[t], shared_start[t + 1]) (slots follow particle order).
   std::vector<std::size_t> shared_start;
 
  private:
+  void index_shared_pairs(const NeighborList& nl);
   std::vector<std::size_t> particle_start_, pair_start_;
   std::vector<double> shares_;
   std::uint64_t layout_ = ~std::uint64_t{0};
