@@ -39,6 +39,12 @@ class OutputSchedule {
   }
   double next() const { return next_; }
   void set_next(double n) { next_ = n; }
+  // A step-count schedule's verdict on a step to come (a strain schedule
+  // has none before the strain is known: next()).
+  std::optional<bool> due_at_step(std::uint64_t steps) const {
+    if (!o_.every_steps) return std::nullopt;
+    return steps % static_cast<std::uint64_t>(*o_.every_steps) == 0;
+  }
 
  private:
   double spacing(double at) const {
@@ -46,6 +52,29 @@ class OutputSchedule {
   }
   OutputSettings o_;
   double next_;
+};
+
+// Whether the run may read the per-pair results after the coming step, so
+// that the step stores them (System::advance): storing them every step was
+// ~5 % of the run's time. Under a strain-rate control the deviatoric strain
+// grows by the same amount every step (a straight path in log strain), so a
+// threshold the coming step can reach lies within twice the last step's
+// growth; under any other control, or before the first growth is known,
+// every step stores them. (Reading stale results throws: never a wrong
+// number.)
+class ResultsForecast {
+ public:
+  explicit ResultsForecast(bool strain_rate_control) : strain_rate_(strain_rate_control) {}
+  // Before a step, from eps_dev now.
+  void before_step(double eps_dev) { eps_before_ = eps_dev; }
+  void after_step(double eps_dev) { growth_ = std::abs(eps_dev - eps_before_); }
+  bool may_reach(double eps_dev, double threshold) const {
+    return !strain_rate_ || growth_ < 0.0 || eps_dev + 2.0 * growth_ >= threshold;
+  }
+
+ private:
+  bool strain_rate_;
+  double eps_before_ = 0.0, growth_ = -1.0;  // (-1: not known yet)
 };
 
 // What a run needs besides the system to continue exactly.
@@ -60,6 +89,7 @@ void check_sane(const Observables& o, const System& s, const GuardSettings& guar
   if (!std::isfinite(o.p) || !std::isfinite(o.q) || !std::isfinite(o.kinetic_energy) || !o.stress.allFinite())
     throw Error("run: non-finite stress or energy at step " + std::to_string(o.step) +
                 " (time step too large or particles overlapping badly)");
+  s.require_pair_results("the overlap guard");
   const NeighborList& nl = s.neighbors;
   const double limit = guards.max_overlap_fraction;
   for (std::size_t c = 0; c < nl.size(); ++c) {
@@ -207,21 +237,39 @@ int run_command(const RunOptions& opt) {
   };
 
   const StopSettings& stop = cfg.stop;
+  ResultsForecast forecast(cfg.control.type == "strain_rate" && !stop.converged);
+  // Whether anything reads the per-pair results after the coming step.
+  const auto results_wanted = [&](bool checkpoint_after) {
+    if (checkpoint_after || stop_requested()) return true;
+    const std::uint64_t next_step = sys.step + 1;
+    if (stop.steps && next_step >= static_cast<std::uint64_t>(*stop.steps)) return true;
+    if (stop.time && sys.time + sys.dt >= *stop.time) return true;
+    const std::optional<bool> output = schedule.due_at_step(next_step);
+    if (output ? *output : forecast.may_reach(eps_dev, schedule.next())) return true;
+    if (snapshots.size() < snapshot_at.size() && forecast.may_reach(eps_dev, snapshot_at[snapshots.size()]))
+      return true;
+    return stop.eps_dev && forecast.may_reach(eps_dev, *stop.eps_dev);
+  };
   bool recorded_last = true;
   while (true) {
     const bool done = (stop.eps_dev && eps_dev >= *stop.eps_dev) ||
                       (stop.steps && sys.step >= static_cast<std::uint64_t>(*stop.steps)) ||
                       (stop.time && sys.time >= *stop.time) || (stop.converged && control->converged());
     if (done) break;
-    if (stop_requested()) {
+    // (A signal after a step without the results: the next step stores them.)
+    if (stop_requested() && sys.pair_results_current()) {
       save_checkpoint();
       progress.finish();
       std::fprintf(stderr, "dem run: stopped by signal at step %llu; checkpoint %s (continue with --resume)\n",
                    static_cast<unsigned long long>(sys.step), checkpoint.c_str());
       return 128 + g_signal.load();
     }
-    sys.advance(*control);
+    const bool checkpoint_after = cfg.checkpoint.every_seconds > 0 &&
+                                  progress.elapsed_seconds() - last_checkpoint >= cfg.checkpoint.every_seconds;
+    forecast.before_step(eps_dev);
+    sys.advance(*control, results_wanted(checkpoint_after));
     eps_dev = current_eps_dev();
+    forecast.after_step(eps_dev);
     take_due_snapshots(eps_dev);
     recorded_last = schedule.due(sys.step, eps_dev);
     if (recorded_last) {
@@ -236,8 +284,7 @@ int run_command(const RunOptions& opt) {
       else if (stop.steps && *stop.steps > 0) fraction = static_cast<double>(sys.step) / static_cast<double>(*stop.steps);
       progress.update(sys.step, eps_dev, o.p, o.q, o.coord.RF, fraction);
     }
-    if (cfg.checkpoint.every_seconds > 0 &&
-        progress.elapsed_seconds() - last_checkpoint >= cfg.checkpoint.every_seconds) {
+    if (checkpoint_after) {
       save_checkpoint();
       last_checkpoint = progress.elapsed_seconds();
     }

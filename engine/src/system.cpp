@@ -130,7 +130,7 @@ void System::kick(double half_dt) {
   }
 }
 
-void System::advance(Control& control) {
+void System::advance(Control& control, bool pair_results) {
   // The drift moves with the cell of the step's start (ds/dt = h^-1 u: the
   // mean field moves with h); the control then sets the cell of the step's
   // end (it reads the last forces and the cell, never positions), so that
@@ -173,7 +173,7 @@ void System::advance(Control& control) {
     neighbors.build(particles, cell);
   else if (due == NeighborList::Due::refresh)
     neighbors.refresh(particles, cell);
-  forces_then_kick(dt, true, 0.5 * dt);
+  forces_then_kick(dt, true, 0.5 * dt, pair_results);
   ++step;
   time += dt;
 }
@@ -203,9 +203,15 @@ ThreadRange System::own_particles(std::size_t threads, std::size_t t) const {
                                                           : even_range(particles.size(), threads, t);
 }
 
-void System::compute_forces(double history_dt) { forces_then_kick(history_dt, false, 0.0); }
+void System::compute_forces(double history_dt) { forces_then_kick(history_dt, false, 0.0, true); }
 
-void System::forces_then_kick(double history_dt, bool kick_after, double half_dt) {
+void System::require_pair_results(const char* what) const {
+  if (!pair_results_current_)
+    throw Error(std::string("internal error: ") + what + " read the per-pair results at step " +
+                std::to_string(step) + ", which did not store them");
+}
+
+void System::forces_then_kick(double history_dt, bool kick_after, double half_dt, bool pair_results) {
   // The per-pair results of pairs that are apart stay zero from step to
   // step; they are set to zero once for every new numbering of the pairs.
   if (pair_layout_ != neighbors.layout || pair_force.size() != neighbors.size()) {
@@ -225,8 +231,9 @@ void System::forces_then_kick(double history_dt, bool kick_after, double half_dt
   }
   thread_plan();
   const bool planned = law == TangentialLaw::mindlin_noslip
-                           ? compute_pair_forces<MindlinNoSlip>(history_dt, kick_after, half_dt)
-                           : compute_pair_forces<MindlinDeresiewicz>(history_dt, kick_after, half_dt);
+                           ? compute_pair_forces<MindlinNoSlip>(history_dt, kick_after, half_dt, pair_results)
+                           : compute_pair_forces<MindlinDeresiewicz>(history_dt, kick_after, half_dt, pair_results);
+  pair_results_current_ = pair_results || !planned;
   if (planned) {
     balance.update();
     return;
@@ -310,7 +317,7 @@ Vec3 System::contact_normal(std::size_t c) const {
 
 QUICKSAND_SIMD_BEGIN
 template <class Tangential>
-bool System::compute_pair_forces(double history_dt, bool kick_after, double half_dt) {
+bool System::compute_pair_forces(double history_dt, bool kick_after, double half_dt, bool pair_results) {
   Particles& p = particles;
   const ThreadPlan& plan = plan_;
   NeighborList& nl = neighbors;
@@ -330,6 +337,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, double half
   // memory, 11 % faster; 230 400 and 1 843 200 ran 12 % and 6 % faster than
   // with the second particle's own data alone.)
   const bool prefetch = p.size() > kPrefetchAbove;
+  const bool any_shared = !plan.shared_particle.empty();
   // One block, as a function of its own: the OpenMP-outlined loop body
   // would not carry this region's SIMD target (quicksand/simd_target.hpp).
   // The pipeline runs over the candidates (NeighborList::candidates): a
@@ -589,13 +597,20 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, double half
         hb.store_eight(stored, record);
       }
 #endif
+    // The pair results: all of them when asked for (or when the team is
+    // not the one planned, which sums every particle from them), else only
+    // those the shared particles' sums will read.
+    const bool store_all = pair_results || !planned;
     for (std::size_t q = 0; q < k; ++q) {
       const std::uint32_t c = t.c[q];
       if (q >= stored) hb.store<Tangential::has_branch_state>(q, nl.state[c]);
       nl.touching[c] = 1;
-      pair_force[c] = Vec3(t.fx[q], t.fy[q], t.fz[q]);
-      pair_overlap[c] = t.overlap[q];
-      pair_moment[c] = Vec3(t.mx[q], t.my[q], t.mz[q]);
+      if (store_all || (any_shared && (plan.slot[t.i[q]] != ThreadPlan::kNotShared ||
+                                       plan.slot[t.j[q]] != ThreadPlan::kNotShared))) {
+        pair_force[c] = Vec3(t.fx[q], t.fy[q], t.fz[q]);
+        pair_overlap[c] = t.overlap[q];
+        pair_moment[c] = Vec3(t.mx[q], t.my[q], t.mz[q]);
+      }
     }
     // Stage 6: the forces and torques onto the particles: this thread's
     // own, and the partial sums of the shared ones it starts (a shared
@@ -749,6 +764,7 @@ double System::kinetic_energy() const {
 }
 
 double System::elastic_energy() const {
+  require_pair_results("the elastic energy");
   double e = 0.0;
   const double e_eff = material.effective_modulus();
   for (std::size_t c = 0; c < neighbors.size(); ++c) {

@@ -39,17 +39,26 @@ class System {
   // speeds unless fixed (it changes no result).
   ThreadBalance balance;
 
-  // Per-pair results of the last force evaluation.
+  // Per-pair results of the last force evaluation that stored them (all
+  // do but the steps advanced without them: pair_results_current()).
   std::vector<Vec3> pair_force;   // total contact force on `first` (N)
   std::vector<double> pair_overlap;
   std::vector<Vec3> pair_moment;  // n x T (arm-free torque direction on first)
+  bool pair_results_current() const { return pair_results_current_; }
+  // For what reads them (what: the reader, for the message): an internal
+  // error unless they are current.
+  void require_pair_results(const char* what) const;
 
   // Unless the full state (list and forces) was restored: build the
   // neighbour list and evaluate the forces of the initial state without
   // advancing the contact history, so the first step starts from them.
   void initialize(bool state_restored = false);
-  // One velocity-Verlet step; the control moves the cell.
-  void advance(Control& control);
+  // One velocity-Verlet step; the control moves the cell. Without
+  // pair_results the step leaves the per-pair results stale (storing them
+  // is ~5 % of a step with 3 600 spheres, ~8 % with 230 400): for a loop
+  // that measures only after some steps. (The step stores those it needs
+  // itself, those of the pairs two threads share, in any case.)
+  void advance(Control& control, bool pair_results = true);
   // history_dt scales the tangential displacement increment: dt in a step,
   // 0 when only re-evaluating the forces of a given state.
   void compute_forces(double history_dt);
@@ -65,11 +74,12 @@ class System {
 
  private:
   // The forces, and with kick_after the step's closing half kick.
-  void forces_then_kick(double history_dt, bool kick_after, double half_dt);
+  void forces_then_kick(double history_dt, bool kick_after, double half_dt, bool pair_results);
   // False when the team was not the size planned (then nothing was added
-  // onto the particles, every particle must be gathered, and kicked after).
+  // onto the particles, every particle must be gathered, and kicked after;
+  // the pair results are all stored then).
   template <class Tangential>
-  bool compute_pair_forces(double history_dt, bool kick_after, double half_dt);
+  bool compute_pair_forces(double history_dt, bool kick_after, double half_dt, bool pair_results);
   void finish_shared(std::size_t slot);
   void add_pair(std::uint32_t i, std::uint32_t entry, Vec3& f, Vec3& tq) const;
   void gather_all_forces();
@@ -81,6 +91,7 @@ class System {
   std::uint64_t pair_layout_ = ~std::uint64_t{0};  // neighbors.layout the pair arrays belong to
   ThreadPlan plan_;
   std::vector<Vec3> partial_force_, partial_torque_;  // of the shared particles, by slot
+  bool pair_results_current_ = true;  // (a state read from a file has its results)
 };
 
 }  // namespace qs

@@ -1,0 +1,81 @@
+// Steps that do not store the per-pair results (System::advance without
+// them) must leave the dynamics exactly as it is, on any number of threads
+// (the sums of the particles two threads share still read the results of
+// their pairs), store every result again when asked, and make a reader of
+// stale results fail instead of reading them.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstring>
+
+#include "quicksand/control/strain_rate.hpp"
+#include "quicksand/measure/coordination.hpp"
+#include "quicksand/measure/stress.hpp"
+#include "test_helpers.hpp"
+
+namespace qs::test {
+namespace {
+
+System sheared_packing() {
+  PackingSpec ps;
+  ps.nc = 3;  // 108 spheres
+  ps.v_rms = 3e-5;
+  ps.w_rms = 3e-5 / ps.r;
+  System s = dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  s.initialize();
+  return s;
+}
+
+template <class V>
+bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(V)) == 0);
+}
+
+TEST(PairResults, StepsWithoutThemChangeNothingAndStaleOnesAreRefused) {
+  for (int threads : {1, 3}) {
+    omp_set_num_threads(1);
+    System every = sheared_packing();
+    omp_set_num_threads(threads);
+    System some = sheared_packing();
+    const int steps = 300;
+    const Vec3 rates = Vec3(1.0, -0.5, -0.5) * (0.05 / (steps * every.dt));
+    StrainRateControl control_every(rates, every.cell.h(), 0), control_some(rates, some.cell.h(), 0);
+    int kept = 0, skipped = 0;
+    for (int k = 0; k < steps; ++k) {
+      omp_set_num_threads(1);
+      every.advance(control_every);
+      omp_set_num_threads(threads);
+      const bool keep = k % 7 == 6;
+      some.advance(control_some, keep);
+      const std::string at = std::to_string(threads) + " threads, step " + std::to_string(k) + ": ";
+      ASSERT_TRUE(same_bits(every.particles.s, some.particles.s)) << at << "positions differ";
+      ASSERT_TRUE(same_bits(every.particles.u, some.particles.u)) << at << "velocities differ";
+      ASSERT_TRUE(same_bits(every.particles.force, some.particles.force)) << at << "forces differ";
+      ASSERT_TRUE(same_bits(every.particles.torque, some.particles.torque)) << at << "torques differ";
+      ASSERT_EQ(some.pair_results_current(), keep) << at;
+      if (keep) {
+        ++kept;
+        ASSERT_TRUE(same_bits(every.pair_force, some.pair_force)) << at << "pair forces differ";
+        ASSERT_TRUE(same_bits(every.pair_overlap, some.pair_overlap)) << at << "overlaps differ";
+        ASSERT_TRUE(same_bits(every.pair_moment, some.pair_moment)) << at << "moments differ";
+        const Mat3 a = contact_stress(every), b = contact_stress(some);
+        ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(Mat3)), 0) << at;
+      } else {
+        ++skipped;
+        EXPECT_THROW(contact_stress(some), Error) << at;
+        EXPECT_THROW(coordination(some), Error) << at;
+        EXPECT_THROW(some.elastic_energy(), Error) << at;
+      }
+    }
+    omp_set_num_threads(1);
+    EXPECT_GT(every.neighbors.builds, 1u) << "the list must be rebuilt between kept steps";
+    EXPECT_GT(kept, 40);
+    EXPECT_GT(skipped, 200);
+    double total = 0.0;
+    for (const Vec3& f : every.pair_force) total += f.norm();
+    EXPECT_GT(total, 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace qs::test
