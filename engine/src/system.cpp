@@ -137,6 +137,7 @@ void System::advance(Control& control, bool pair_results) {
   // one pass over the particles can kick, drift and measure how far they
   // moved since the list was built and since its candidates were chosen.
   const Mat3 h_inv = cell.h_inverse();
+  pair_results = pair_results || control.reads_results_of_coming_step();
   control.apply(*this);
   const std::size_t n = particles.size();
   Particles& p = particles;

@@ -70,6 +70,23 @@ TEST(Prepare, SmallSampleReachesIsotropicStressAndConverges) {
   EXPECT_EQ(r.system.material.damping_ratio, 0.05);
 }
 
+// The servo's steps store their per-pair results only when it reads them
+// or may converge after them (Control::reads_results_of_coming_step): with
+// a hold that is no multiple of the measuring interval the last step of a
+// stage is not one before a measurement, and the next stage (and the
+// sample's final measurements) must still find its results.
+TEST(Prepare, ConvergesWithItsResultsStoredWhateverTheHold) {
+  auto c = small_config(50);
+  c.prepare.compaction_friction = 0.3;
+  c.prepare.servo.update_every = 4;
+  c.prepare.servo.hold_steps = 37;
+  const qs::PrepareResult r = qs::prepare_sample(c, true);
+  ASSERT_EQ(r.trials.size(), 1u);
+  EXPECT_TRUE(r.trials[0].converged);
+  EXPECT_TRUE(r.system.pair_results_current());
+  EXPECT_NEAR(qs::mean_stress(qs::principal_values(qs::contact_stress(r.system))), 1e5, 1e3);
+}
+
 TEST(Prepare, PorosityTargetIsReachedWithinTolerance) {
   auto c = small_config(50);
   c.target_porosity = 0.415;

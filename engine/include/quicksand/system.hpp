@@ -56,8 +56,9 @@ class System {
   // One velocity-Verlet step; the control moves the cell. Without
   // pair_results the step leaves the per-pair results stale (storing them
   // is ~5 % of a step with 3 600 spheres, ~8 % with 230 400): for a loop
-  // that measures only after some steps. (The step stores those it needs
-  // itself, those of the pairs two threads share, in any case.)
+  // that measures only after some steps. (It stores them anyway when the
+  // control reads them, Control::reads_results_of_coming_step, and those
+  // of the pairs two threads share, which the step reads itself.)
   void advance(Control& control, bool pair_results = true);
   // history_dt scales the tangential displacement increment: dt in a step,
   // 0 when only re-evaluating the forces of a given state.

@@ -74,6 +74,16 @@ void StressServo::apply(System& system) {
   good_steps_ = good ? good_steps_ + 1 : 0;
 }
 
+// The next apply measures the stress, or this one may complete the good
+// steps (a measured step that is good, or one more held step of a run of
+// good ones).
+bool StressServo::reads_results_of_coming_step() const {
+  const auto every = static_cast<std::uint64_t>(settings_.update_every);
+  const bool measures_now = calls_ % every == 0, measures_next = (calls_ + 1) % every == 0;
+  const int good_after = measures_now || good_steps_ > 0 ? good_steps_ + 1 : 0;
+  return measures_next || good_after >= settings_.hold_steps;
+}
+
 std::string StressServo::describe() const {
   std::ostringstream o;
   o << "stress servo (";

@@ -20,6 +20,11 @@ class Control {
   virtual void apply(System& system) = 0;
   // For controls with a target (the stress servo): is it reached and held?
   virtual bool converged() const { return false; }
+  // Asked before the step's apply(): whether the control reads the coming
+  // step's per-pair results (in its next apply), or may report converged()
+  // after this one, when its caller reads them; the step stores them then
+  // (System::advance). Unless a control says otherwise, it does.
+  virtual bool reads_results_of_coming_step() const { return true; }
   virtual std::string describe() const = 0;
 };
 
@@ -27,6 +32,7 @@ class Control {
 class FixedCell final : public Control {
  public:
   void apply(System& system) override;
+  bool reads_results_of_coming_step() const override { return false; }
   std::string describe() const override { return "none"; }
 };
 
