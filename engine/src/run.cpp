@@ -89,7 +89,7 @@ void check_sane(const Observables& o, const System& s, const GuardSettings& guar
   if (!std::isfinite(o.p) || !std::isfinite(o.q) || !std::isfinite(o.kinetic_energy) || !o.stress.allFinite())
     throw Error("run: non-finite stress or energy at step " + std::to_string(o.step) +
                 " (time step too large or particles overlapping badly)");
-  s.require_pair_results("the overlap guard");
+  s.require_measurable("the overlap guard");
   const NeighborList& nl = s.neighbors;
   const double limit = guards.max_overlap_fraction;
   for (std::size_t c = 0; c < nl.size(); ++c) {
@@ -257,7 +257,7 @@ int run_command(const RunOptions& opt) {
                       (stop.time && sys.time >= *stop.time) || (stop.converged && control->converged());
     if (done) break;
     // (A signal after a step without the results: the next step stores them.)
-    if (stop_requested() && sys.pair_results_current()) {
+    if (stop_requested() && sys.measurable()) {
       save_checkpoint();
       progress.finish();
       std::fprintf(stderr, "dem run: stopped by signal at step %llu; checkpoint %s (continue with --resume)\n",

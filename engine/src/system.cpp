@@ -86,9 +86,10 @@ struct DriftMaxima {
 
 // The half kick and the drift of particles [r.begin, r.end) with the cell
 // of the step's start; with references (tracked), the displacements too.
-template <bool tracked>
-DriftMaxima kick_and_drift(Particles& p, ThreadRange r, double dt, const MatrixEntries& dt_h_inv, const MatrixEntries& h,
-                           const Vec3* build_reference, const Vec3* refresh_reference) {
+// A closing half kick the last step left (pending_half_dt > 0) comes first.
+template <bool tracked, bool pending>
+DriftMaxima kick_and_drift(Particles& p, ThreadRange r, double dt, double pending_half_dt, const MatrixEntries& dt_h_inv,
+                           const MatrixEntries& h, const Vec3* build_reference, const Vec3* refresh_reference) {
   const HalfKick kick(p);
   double* s = p.s.data()->data();
   const double* sb = tracked ? build_reference->data() : nullptr;
@@ -98,6 +99,7 @@ DriftMaxima kick_and_drift(Particles& p, ThreadRange r, double dt, const MatrixE
 #pragma omp simd reduction(max : speed2, since_build2, since_refresh2)
   for (std::size_t i = r.begin; i < r.end; ++i) {
     double u0, u1, u2;
+    if constexpr (pending) kick.apply(i, pending_half_dt, u0, u1, u2);
     kick.apply(i, half_dt, u0, u1, u2);
     double v0, v1, v2;
     dt_h_inv.apply(u0, u1, u2, v0, v1, v2);
@@ -119,6 +121,14 @@ DriftMaxima kick_and_drift(Particles& p, ThreadRange r, double dt, const MatrixE
   }
   return {speed2, since_build2, since_refresh2};
 }
+
+template <bool tracked>
+DriftMaxima kick_and_drift(Particles& p, ThreadRange r, double dt, double pending_half_dt, const MatrixEntries& dt_h_inv,
+                           const MatrixEntries& h, const Vec3* build_reference, const Vec3* refresh_reference) {
+  return pending_half_dt != 0.0
+             ? kick_and_drift<tracked, true>(p, r, dt, pending_half_dt, dt_h_inv, h, build_reference, refresh_reference)
+             : kick_and_drift<tracked, false>(p, r, dt, 0.0, dt_h_inv, h, build_reference, refresh_reference);
+}
 }  // namespace
 QUICKSAND_SIMD_END
 
@@ -130,14 +140,14 @@ void System::kick(double half_dt) {
   }
 }
 
-void System::advance(Control& control, bool pair_results) {
+void System::advance(Control& control, bool measurable) {
   // The drift moves with the cell of the step's start (ds/dt = h^-1 u: the
   // mean field moves with h); the control then sets the cell of the step's
   // end (it reads the last forces and the cell, never positions), so that
   // one pass over the particles can kick, drift and measure how far they
   // moved since the list was built and since its candidates were chosen.
   const Mat3 h_inv = cell.h_inverse();
-  pair_results = pair_results || control.reads_results_of_coming_step();
+  measurable = measurable || control.needs_measurable_step();
   control.apply(*this);
   const std::size_t n = particles.size();
   Particles& p = particles;
@@ -150,8 +160,9 @@ void System::advance(Control& control, bool pair_results) {
 #pragma omp parallel reduction(max : max_speed2, since_build2, since_refresh2)
   {
     const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
-    const DriftMaxima m = tracked ? kick_and_drift<true>(p, mine, dt, dt_h_inv_entries, h_entries, s_build, s_refresh)
-                                  : kick_and_drift<false>(p, mine, dt, dt_h_inv_entries, h_entries, nullptr, nullptr);
+    const DriftMaxima m =
+        tracked ? kick_and_drift<true>(p, mine, dt, pending_half_kick_, dt_h_inv_entries, h_entries, s_build, s_refresh)
+                : kick_and_drift<false>(p, mine, dt, pending_half_kick_, dt_h_inv_entries, h_entries, nullptr, nullptr);
     max_speed2 = m.speed2;
     since_build2 = m.since_build2;
     since_refresh2 = m.since_refresh2;
@@ -174,7 +185,9 @@ void System::advance(Control& control, bool pair_results) {
     neighbors.build(particles, cell);
   else if (due == NeighborList::Due::refresh)
     neighbors.refresh(particles, cell);
-  forces_then_kick(dt, true, 0.5 * dt, pair_results);
+  pending_half_kick_ = 0.0;
+  forces_then_kick(dt, measurable, 0.5 * dt, measurable);
+  if (!measurable) pending_half_kick_ = 0.5 * dt;
   ++step;
   time += dt;
 }
@@ -204,12 +217,16 @@ ThreadRange System::own_particles(std::size_t threads, std::size_t t) const {
                                                           : even_range(particles.size(), threads, t);
 }
 
-void System::compute_forces(double history_dt) { forces_then_kick(history_dt, false, 0.0, true); }
+void System::compute_forces(double history_dt) {
+  if (pending_half_kick_ != 0.0) kick(pending_half_kick_);
+  pending_half_kick_ = 0.0;
+  forces_then_kick(history_dt, false, 0.0, true);
+}
 
-void System::require_pair_results(const char* what) const {
-  if (!pair_results_current_)
-    throw Error(std::string("internal error: ") + what + " read the per-pair results at step " +
-                std::to_string(step) + ", which did not store them");
+void System::require_measurable(const char* what) const {
+  if (!measurable_)
+    throw Error(std::string("internal error: ") + what + " was measured after step " + std::to_string(step) +
+                ", which was advanced without measurements (its pair results and closing half kick left out)");
 }
 
 void System::forces_then_kick(double history_dt, bool kick_after, double half_dt, bool pair_results) {
@@ -234,7 +251,7 @@ void System::forces_then_kick(double history_dt, bool kick_after, double half_dt
   const bool planned = law == TangentialLaw::mindlin_noslip
                            ? compute_pair_forces<MindlinNoSlip>(history_dt, kick_after, half_dt, pair_results)
                            : compute_pair_forces<MindlinDeresiewicz>(history_dt, kick_after, half_dt, pair_results);
-  pair_results_current_ = pair_results || !planned;
+  measurable_ = pair_results;  // (a step without them also leaves its closing kick)
   if (planned) {
     balance.update();
     return;
@@ -757,6 +774,7 @@ void System::gather_all_forces() {
 }
 
 double System::kinetic_energy() const {
+  require_measurable("the kinetic energy");
   const Particles& p = particles;
   double e = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -765,7 +783,7 @@ double System::kinetic_energy() const {
 }
 
 double System::elastic_energy() const {
-  require_pair_results("the elastic energy");
+  require_measurable("the elastic energy");
   double e = 0.0;
   const double e_eff = material.effective_modulus();
   for (std::size_t c = 0; c < neighbors.size(); ++c) {
@@ -777,6 +795,7 @@ double System::elastic_energy() const {
 }
 
 Vec3 System::fluctuation_momentum() const {
+  require_measurable("the momentum");
   Vec3 m = Vec3::Zero();
   for (std::size_t i = 0; i < particles.size(); ++i) m += particles.mass[i] * particles.u[i];
   return m;

@@ -40,28 +40,34 @@ class System {
   ThreadBalance balance;
 
   // Per-pair results of the last force evaluation that stored them (all
-  // do but the steps advanced without them: pair_results_current()).
+  // do but the steps advanced unmeasurable: see advance()).
   std::vector<Vec3> pair_force;   // total contact force on `first` (N)
   std::vector<double> pair_overlap;
   std::vector<Vec3> pair_moment;  // n x T (arm-free torque direction on first)
-  bool pair_results_current() const { return pair_results_current_; }
-  // For what reads them (what: the reader, for the message): an internal
-  // error unless they are current.
-  void require_pair_results(const char* what) const;
+  // Whether the state is complete for measurements: the per-pair results
+  // current and the velocities those of the step's end.
+  bool measurable() const { return measurable_; }
+  // For what measures (what: the reader, for the message): an internal
+  // error unless measurable().
+  void require_measurable(const char* what) const;
 
   // Unless the full state (list and forces) was restored: build the
   // neighbour list and evaluate the forces of the initial state without
   // advancing the contact history, so the first step starts from them.
   void initialize(bool state_restored = false);
-  // One velocity-Verlet step; the control moves the cell. Without
-  // pair_results the step leaves the per-pair results stale (storing them
-  // is ~5 % of a step with 3 600 spheres, ~8 % with 230 400): for a loop
-  // that measures only after some steps. (It stores them anyway when the
-  // control reads them, Control::reads_results_of_coming_step, and those
-  // of the pairs two threads share, which the step reads itself.)
-  void advance(Control& control, bool pair_results = true);
+  // One velocity-Verlet step; the control moves the cell. Not measurable
+  // (for a loop that measures only after some steps), the step leaves out
+  // what only measurements need: it does not store the per-pair results
+  // (~5 % of a step with 3 600 spheres, ~8 % with 230 400), and leaves its
+  // closing half kick to the next step, which gives it before its own in
+  // the same pass over the particles (the same operations: the same bits).
+  // It is measurable anyway when the control asks
+  // (Control::needs_measurable_step); and it stores the results of the
+  // pairs two threads share, which the step reads itself.
+  void advance(Control& control, bool measurable = true);
   // history_dt scales the tangential displacement increment: dt in a step,
-  // 0 when only re-evaluating the forces of a given state.
+  // 0 when only re-evaluating the forces of a given state. (A half kick
+  // the last step left is given first, with the forces it was due with.)
   void compute_forces(double history_dt);
 
   // Unit normal from first to second of pair c as the last force
@@ -92,7 +98,8 @@ class System {
   std::uint64_t pair_layout_ = ~std::uint64_t{0};  // neighbors.layout the pair arrays belong to
   ThreadPlan plan_;
   std::vector<Vec3> partial_force_, partial_torque_;  // of the shared particles, by slot
-  bool pair_results_current_ = true;  // (a state read from a file has its results)
+  bool measurable_ = true;  // (a state read from a file has its results)
+  double pending_half_kick_ = 0.0;  // the half dt of a closing kick left to the next step, or 0
 };
 
 }  // namespace qs

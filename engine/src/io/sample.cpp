@@ -24,7 +24,7 @@ std::vector<double> flatten(std::size_t n, F f) {
 }  // namespace
 
 void write_state(hid_t group, const System& s, const std::string& config_text) {
-  s.require_pair_results("a sample file");
+  s.require_measurable("a sample file");
   const Particles& p = s.particles;
   const std::size_t n = p.size();
   {

@@ -14,7 +14,7 @@ std::string snapshot_name(std::size_t k) {
 }
 
 Snapshot take_snapshot(const System& s, double eps_dev, double rf) {
-  s.require_pair_results("a snapshot");
+  s.require_measurable("a snapshot");
   Snapshot snap;
   snap.step = static_cast<std::int64_t>(s.step);
   snap.time = s.time;

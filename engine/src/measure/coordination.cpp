@@ -9,7 +9,7 @@ namespace qs {
 double redundancy_factor(double Z, double f_sliding) { return Z * (3.0 - 2.0 * f_sliding) / 12.0; }
 
 Coordination coordination(const System& s) {
-  s.require_pair_results("the coordination");
+  s.require_measurable("the coordination");
   Coordination r;
   const NeighborList& nl = s.neighbors;
   const std::size_t np = s.particles.size();

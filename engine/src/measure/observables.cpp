@@ -9,7 +9,7 @@
 namespace qs {
 
 double unbalanced_force(const System& s) {
-  s.require_pair_results("the unbalanced force");
+  s.require_measurable("the unbalanced force");
   const Particles& p = s.particles;
   double net = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) net += p.force[i].norm();

@@ -10,7 +10,7 @@ namespace qs {
 
 Mat3 contact_stress(const System& s) {
   // Summed in pair order on one thread: the same bits for any thread count.
-  s.require_pair_results("the contact stress");
+  s.require_measurable("the contact stress");
   Mat3 sum = Mat3::Zero();
   const NeighborList& nl = s.neighbors;
   for (std::size_t c = 0; c < nl.size(); ++c) {
@@ -23,7 +23,7 @@ Mat3 contact_stress(const System& s) {
 }
 
 double contact_modulus(const System& s) {
-  s.require_pair_results("the contact modulus");
+  s.require_measurable("the contact modulus");
   const NeighborList& nl = s.neighbors;
   const double e_eff = s.material.effective_modulus();
   double sum = 0.0;

@@ -24,7 +24,7 @@ class Control {
   // step's per-pair results (in its next apply), or may report converged()
   // after this one, when its caller reads them; the step stores them then
   // (System::advance). Unless a control says otherwise, it does.
-  virtual bool reads_results_of_coming_step() const { return true; }
+  virtual bool needs_measurable_step() const { return true; }
   virtual std::string describe() const = 0;
 };
 
@@ -32,7 +32,7 @@ class Control {
 class FixedCell final : public Control {
  public:
   void apply(System& system) override;
-  bool reads_results_of_coming_step() const override { return false; }
+  bool needs_measurable_step() const override { return false; }
   std::string describe() const override { return "none"; }
 };
 

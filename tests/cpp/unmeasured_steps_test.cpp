@@ -1,8 +1,9 @@
-// Steps that do not store the per-pair results (System::advance without
-// them) must leave the dynamics exactly as it is, on any number of threads
-// (the sums of the particles two threads share still read the results of
-// their pairs), store every result again when asked, and make a reader of
-// stale results fail instead of reading them.
+// Steps advanced without measurements (System::advance, not measurable:
+// no per-pair results stored, the closing half kick left to the next step)
+// must leave the dynamics exactly as it is, on any number of threads (the
+// sums of the particles two threads share still read the results of their
+// pairs), give the complete state again when asked, and make a measurement
+// of an incomplete state fail instead of reading it.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -31,7 +32,7 @@ bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(V)) == 0);
 }
 
-TEST(PairResults, StepsWithoutThemChangeNothingAndStaleOnesAreRefused) {
+TEST(UnmeasuredSteps, ChangeNothingAndAreNotMeasured) {
   for (int threads : {1, 3}) {
     omp_set_num_threads(1);
     System every = sheared_packing();
@@ -49,10 +50,19 @@ TEST(PairResults, StepsWithoutThemChangeNothingAndStaleOnesAreRefused) {
       some.advance(control_some, keep);
       const std::string at = std::to_string(threads) + " threads, step " + std::to_string(k) + ": ";
       ASSERT_TRUE(same_bits(every.particles.s, some.particles.s)) << at << "positions differ";
-      ASSERT_TRUE(same_bits(every.particles.u, some.particles.u)) << at << "velocities differ";
       ASSERT_TRUE(same_bits(every.particles.force, some.particles.force)) << at << "forces differ";
       ASSERT_TRUE(same_bits(every.particles.torque, some.particles.torque)) << at << "torques differ";
-      ASSERT_EQ(some.pair_results_current(), keep) << at;
+      ASSERT_EQ(some.measurable(), keep) << at;
+      // The velocities: the step's end, or half a kick before it.
+      std::vector<Vec3> u_end = some.particles.u, omega_end = some.particles.omega;
+      if (!keep)
+        for (std::size_t i = 0; i < u_end.size(); ++i) {
+          const double half_dt = 0.5 * some.dt;
+          u_end[i] += (half_dt * some.particles.inv_mass[i]) * some.particles.force[i];
+          omega_end[i] += (half_dt * some.particles.inv_inertia[i]) * some.particles.torque[i];
+        }
+      ASSERT_TRUE(same_bits(every.particles.u, u_end)) << at << "velocities differ";
+      ASSERT_TRUE(same_bits(every.particles.omega, omega_end)) << at << "spins differ";
       if (keep) {
         ++kept;
         ASSERT_TRUE(same_bits(every.pair_force, some.pair_force)) << at << "pair forces differ";
@@ -65,6 +75,7 @@ TEST(PairResults, StepsWithoutThemChangeNothingAndStaleOnesAreRefused) {
         EXPECT_THROW(contact_stress(some), Error) << at;
         EXPECT_THROW(coordination(some), Error) << at;
         EXPECT_THROW(some.elastic_energy(), Error) << at;
+        EXPECT_THROW(some.kinetic_energy(), Error) << at;
       }
     }
     omp_set_num_threads(1);
