@@ -74,8 +74,8 @@ int bench_command(const BenchOptions& o) {
   System s = replicate(base, o.replicate);
   const long rss_before = peak_rss_kib();
   StrainRateControl utc(Vec3(1e-4, -5e-5, -5e-5), s.cell.h(), s.step);
-  // As a run steps between its outputs: without storing the per-pair
-  // results, but in the last step (the contact count below reads them).
+  // As a run steps between its outputs: unmeasured steps (no per-pair
+  // results stored), but the last (the contact count below measures).
   for (int i = 0; i < 50; ++i) s.advance(utc, false);  // warm-up
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t i = 0; i < o.steps; ++i) s.advance(utc, i + 1 == o.steps);

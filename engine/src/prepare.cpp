@@ -110,7 +110,7 @@ ServoOutcome equilibrate(System& s, double mean_stress, const ServoSettings& ser
   ServoOutcome out;
   const Mat3 h0 = s.cell.h();
   while (out.steps < max_steps && !servo.converged()) {
-    // (The servo asks for the steps whose results it reads.)
+    // (The servo asks for the steps it measures itself.)
     s.advance(servo, out.steps + 1 == max_steps || (!quiet && (out.steps + 1) % 200 == 0));
     ++out.steps;
     if (!quiet && out.steps % 200 == 0) {
@@ -132,7 +132,7 @@ std::int64_t compress_gas(System& s, double rate, double until_stress, std::int6
   StrainRateControl gas(Vec3::Constant(rate), s.cell.h(), s.step);
   std::int64_t steps = 0;
   while (steps < max_steps && (steps % 10 != 0 || mean_stress(principal_values(contact_stress(s))) < until_stress)) {
-    s.advance(gas, (steps + 1) % 10 == 0 || steps + 1 == max_steps);  // (the stress is read every 10)
+    s.advance(gas, (steps + 1) % 10 == 0 || steps + 1 == max_steps);  // (measured every 10)
     ++steps;
   }
   return steps;

@@ -54,17 +54,18 @@ class OutputSchedule {
   double next_;
 };
 
-// Whether the run may read the per-pair results after the coming step, so
-// that the step stores them (System::advance): storing them every step was
-// ~5 % of the run's time. Under a strain-rate control the deviatoric strain
-// grows by the same amount every step (a straight path in log strain), so a
-// threshold the coming step can reach lies within twice the last step's
-// growth; under any other control, or before the first growth is known,
-// every step stores them. (Reading stale results throws: never a wrong
-// number.)
-class ResultsForecast {
+// Whether the run may measure after the coming step (an output row, a
+// snapshot, the stop), so that the step is a measurable one
+// (System::advance): an unmeasured step stores no per-pair results and
+// leaves its closing half kick to the next, 5-8 % of a step. Under a
+// strain-rate control the deviatoric strain grows by the same amount every
+// step (a straight path in log strain), so a threshold the coming step can
+// reach lies within twice the last step's growth; under any other control,
+// or before the first growth is known, every step is measurable. (A
+// measurement of an unmeasured step throws: never a wrong number.)
+class MeasurementForecast {
  public:
-  explicit ResultsForecast(bool strain_rate_control) : strain_rate_(strain_rate_control) {}
+  explicit MeasurementForecast(bool strain_rate_control) : strain_rate_(strain_rate_control) {}
   // Before a step, from eps_dev now.
   void before_step(double eps_dev) { eps_before_ = eps_dev; }
   void after_step(double eps_dev) { growth_ = std::abs(eps_dev - eps_before_); }
@@ -237,9 +238,9 @@ int run_command(const RunOptions& opt) {
   };
 
   const StopSettings& stop = cfg.stop;
-  ResultsForecast forecast(cfg.control.type == "strain_rate" && !stop.converged);
-  // Whether anything reads the per-pair results after the coming step.
-  const auto results_wanted = [&](bool checkpoint_after) {
+  MeasurementForecast forecast(cfg.control.type == "strain_rate" && !stop.converged);
+  // Whether anything measures after the coming step (a checkpoint too).
+  const auto measured_after = [&](bool checkpoint_after) {
     if (checkpoint_after || stop_requested()) return true;
     const std::uint64_t next_step = sys.step + 1;
     if (stop.steps && next_step >= static_cast<std::uint64_t>(*stop.steps)) return true;
@@ -256,7 +257,7 @@ int run_command(const RunOptions& opt) {
                       (stop.steps && sys.step >= static_cast<std::uint64_t>(*stop.steps)) ||
                       (stop.time && sys.time >= *stop.time) || (stop.converged && control->converged());
     if (done) break;
-    // (A signal after a step without the results: the next step stores them.)
+    // (A signal after an unmeasured step: the next one is measurable.)
     if (stop_requested() && sys.measurable()) {
       save_checkpoint();
       progress.finish();
@@ -267,7 +268,7 @@ int run_command(const RunOptions& opt) {
     const bool checkpoint_after = cfg.checkpoint.every_seconds > 0 &&
                                   progress.elapsed_seconds() - last_checkpoint >= cfg.checkpoint.every_seconds;
     forecast.before_step(eps_dev);
-    sys.advance(*control, results_wanted(checkpoint_after));
+    sys.advance(*control, measured_after(checkpoint_after));
     eps_dev = current_eps_dev();
     forecast.after_step(eps_dev);
     take_due_snapshots(eps_dev);

@@ -20,10 +20,10 @@ class Control {
   virtual void apply(System& system) = 0;
   // For controls with a target (the stress servo): is it reached and held?
   virtual bool converged() const { return false; }
-  // Asked before the step's apply(): whether the control reads the coming
-  // step's per-pair results (in its next apply), or may report converged()
-  // after this one, when its caller reads them; the step stores them then
-  // (System::advance). Unless a control says otherwise, it does.
+  // Asked before the step's apply(): whether the control measures the
+  // coming step (its next apply reads the contact stress), or may report
+  // converged() after this one, when its caller measures; the step is then
+  // a measurable one (System::advance). Unless a control says otherwise.
   virtual bool needs_measurable_step() const { return true; }
   virtual std::string describe() const = 0;
 };
