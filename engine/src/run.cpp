@@ -69,8 +69,10 @@ class MeasurementForecast {
   // Before a step, from eps_dev now.
   void before_step(double eps_dev) { eps_before_ = eps_dev; }
   void after_step(double eps_dev) { growth_ = std::abs(eps_dev - eps_before_); }
+  // (With a margin of a few roundings of eps_dev too: a growth lost in
+  // rounding must not leave a crossing unforeseen.)
   bool may_reach(double eps_dev, double threshold) const {
-    return !strain_rate_ || growth_ < 0.0 || eps_dev + 2.0 * growth_ >= threshold;
+    return !strain_rate_ || growth_ < 0.0 || eps_dev + 2.0 * growth_ + 1e-14 * std::abs(eps_dev) >= threshold;
   }
 
  private:
