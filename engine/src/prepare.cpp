@@ -109,11 +109,13 @@ ServoOutcome equilibrate(System& s, double mean_stress, const ServoSettings& ser
   Progress progress(quiet, label, "porosity");
   ServoOutcome out;
   const Mat3 h0 = s.cell.h();
+  constexpr std::int64_t kProgressEvery = 200;  // steps between progress lines
+  const auto reports = [&](std::int64_t steps) { return !quiet && steps % kProgressEvery == 0; };
   while (out.steps < max_steps && !servo.converged()) {
     // (The servo asks for the steps it measures itself.)
-    s.advance(servo, out.steps + 1 == max_steps || (!quiet && (out.steps + 1) % 200 == 0));
+    s.advance(servo, out.steps + 1 == max_steps || reports(out.steps + 1));
     ++out.steps;
-    if (!quiet && out.steps % 200 == 0) {
+    if (reports(out.steps)) {
       const Observables o = observe(s, h0);
       progress.update(static_cast<std::uint64_t>(out.steps), o.porosity, o.p, o.q, o.coord.RF,
                       static_cast<double>(out.steps) / static_cast<double>(max_steps));
@@ -130,9 +132,11 @@ namespace {
 // reaches `until_stress`; returns the steps taken.
 std::int64_t compress_gas(System& s, double rate, double until_stress, std::int64_t max_steps) {
   StrainRateControl gas(Vec3::Constant(rate), s.cell.h(), s.step);
+  constexpr std::int64_t kCheckEvery = 10;  // steps between stress checks (only those steps are measured)
   std::int64_t steps = 0;
-  while (steps < max_steps && (steps % 10 != 0 || mean_stress(principal_values(contact_stress(s))) < until_stress)) {
-    s.advance(gas, (steps + 1) % 10 == 0 || steps + 1 == max_steps);  // (measured every 10)
+  while (steps < max_steps &&
+         (steps % kCheckEvery != 0 || mean_stress(principal_values(contact_stress(s))) < until_stress)) {
+    s.advance(gas, (steps + 1) % kCheckEvery == 0 || steps + 1 == max_steps);
     ++steps;
   }
   return steps;

@@ -32,7 +32,7 @@ class OutputSchedule {
  public:
   explicit OutputSchedule(const OutputSettings& o) : o_(o), next_(spacing(0.0)) {}
   bool due(std::uint64_t steps, double eps_dev) {
-    if (o_.every_steps) return steps % static_cast<std::uint64_t>(*o_.every_steps) == 0;
+    if (const std::optional<bool> by_steps = due_at_step(steps)) return *by_steps;
     if (eps_dev < next_) return false;
     while (next_ <= eps_dev) next_ += spacing(next_);
     return true;

@@ -186,7 +186,7 @@ void System::advance(Control& control, bool measurable) {
   else if (due == NeighborList::Due::refresh)
     neighbors.refresh(particles, cell);
   pending_half_kick_ = 0.0;
-  forces_then_kick(dt, measurable, 0.5 * dt, measurable);
+  forces_then_kick(dt, measurable, measurable);
   if (!measurable) pending_half_kick_ = 0.5 * dt;
   ++step;
   time += dt;
@@ -220,7 +220,7 @@ ThreadRange System::own_particles(std::size_t threads, std::size_t t) const {
 void System::compute_forces(double history_dt) {
   if (pending_half_kick_ != 0.0) kick(pending_half_kick_);
   pending_half_kick_ = 0.0;
-  forces_then_kick(history_dt, false, 0.0, true);
+  forces_then_kick(history_dt, false, true);
 }
 
 void System::require_measurable(const char* what) const {
@@ -229,7 +229,7 @@ void System::require_measurable(const char* what) const {
                 ", which was advanced without measurements (its pair results and closing half kick left out)");
 }
 
-void System::forces_then_kick(double history_dt, bool kick_after, double half_dt, bool pair_results) {
+void System::forces_then_kick(double history_dt, bool kick_after, bool pair_results) {
   // The per-pair results of pairs that are apart stay zero from step to
   // step; they are set to zero once for every new numbering of the pairs.
   if (pair_layout_ != neighbors.layout || pair_force.size() != neighbors.size()) {
@@ -249,15 +249,15 @@ void System::forces_then_kick(double history_dt, bool kick_after, double half_dt
   }
   thread_plan();
   const bool planned = law == TangentialLaw::mindlin_noslip
-                           ? compute_pair_forces<MindlinNoSlip>(history_dt, kick_after, half_dt, pair_results)
-                           : compute_pair_forces<MindlinDeresiewicz>(history_dt, kick_after, half_dt, pair_results);
+                           ? compute_pair_forces<MindlinNoSlip>(history_dt, kick_after, pair_results)
+                           : compute_pair_forces<MindlinDeresiewicz>(history_dt, kick_after, pair_results);
   measurable_ = pair_results;  // (a step without them also leaves its closing kick)
   if (planned) {
     balance.update();
     return;
   }
   gather_all_forces();  // (a team of another size than planned)
-  if (kick_after) kick(half_dt);
+  if (kick_after) kick(0.5 * dt);
 }
 
 // The rest of each shared particle's sum, from its partial sum on: the
@@ -335,7 +335,7 @@ Vec3 System::contact_normal(std::size_t c) const {
 
 QUICKSAND_SIMD_BEGIN
 template <class Tangential>
-bool System::compute_pair_forces(double history_dt, bool kick_after, double half_dt, bool pair_results) {
+bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_results) {
   Particles& p = particles;
   const ThreadPlan& plan = plan_;
   NeighborList& nl = neighbors;
@@ -734,7 +734,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, double half
       // This thread's particles have all their forces now (its shared ones
       // it has just finished, the others only its pairs touch): the step's
       // closing kick needs no other thread, and no region of its own.
-      if (kick_after) half_kick(p, plan.particles(tid), half_dt);
+      if (kick_after) half_kick(p, plan.particles(tid), 0.5 * dt);
       if (threads > 1) balance.record(tid, plan.pairs(tid).end - plan.pairs(tid).begin, computed);
     }
   }

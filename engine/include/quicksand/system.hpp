@@ -80,17 +80,19 @@ class System {
   Vec3 fluctuation_momentum() const;
 
  private:
-  // The forces, and with kick_after the step's closing half kick.
-  void forces_then_kick(double history_dt, bool kick_after, double half_dt, bool pair_results);
+  // The forces, and with kick_after the step's closing half kick (dt / 2).
+  void forces_then_kick(double history_dt, bool kick_after, bool pair_results);
   // False when the team was not the size planned (then nothing was added
   // onto the particles, every particle must be gathered, and kicked after;
   // the pair results are all stored then).
   template <class Tangential>
-  bool compute_pair_forces(double history_dt, bool kick_after, double half_dt, bool pair_results);
+  bool compute_pair_forces(double history_dt, bool kick_after, bool pair_results);
   void finish_shared(std::size_t slot);
   void add_pair(std::uint32_t i, std::uint32_t entry, Vec3& f, Vec3& tq) const;
   void gather_all_forces();
-  void kick(double half_dt);  // (for a team of another size than planned)
+  // A half kick of every particle, in a region of its own: a team of another
+  // size than planned, or the kick a step left before forces are recomputed.
+  void kick(double half_dt);
   // The plan for the current pairs and team size, rebuilt when stale.
   const ThreadPlan& thread_plan();
   // Thread t's particles: the plan's when it is the team's, else an even split.
