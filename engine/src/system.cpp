@@ -282,8 +282,8 @@ void System::finish_shared(std::size_t slot) {
 // the next: within a stage consecutive contacts are independent and overlap.
 // Every contact still sees exactly the same operations in the same order.
 namespace {
-constexpr std::size_t kPrefetchPairs = 24;     // how far ahead (~6 particles' pairs)
 constexpr std::size_t kPrefetchAbove = 16384;  // particles (~15 MB of particle and pair data)
+constexpr std::size_t kEntriesPerLine = 16;    // 4-byte list entries in a 64-byte cache line
 // What the stages pass on for the touching pairs of a block, as arrays (one
 // entry per touching pair) so that the arithmetic stages run as SIMD loops:
 // the same operations per contact, several contacts per instruction.
@@ -347,13 +347,17 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
   const double beta = material.damping_ratio;
   // h and L as scalars for the SIMD stages (h d and L d in Eigen's order).
   const MatrixEntries h_entries(h), l_entries(L);
-  // A large sample's particles are not in cache, and the second particle of
-  // a pair is a scattered load: fetch it a few pairs ahead, with the lines
-  // its force and torque will be added to and its thread-plan slot. (A sample
-  // that fits in cache runs 5 % slower with the extra instructions: 3 600
-  // spheres did; 28 800 ran as fast or, while other tenants loaded the
-  // memory, 11 % faster; 230 400 and 1 843 200 ran 12 % and 6 % faster than
-  // with the second particle's own data alone.)
+  // A large sample is not in cache. While a block computes, the pair
+  // kernel fetches what the next blocks read: the second particles of the
+  // next block's pairs (a scattered load), with the lines their force and
+  // torque will be added to and their thread-plan slots; and the list
+  // entries two blocks ahead, whose four streams advance too slowly (a line
+  // per 16 candidates) for the hardware prefetcher to keep them in cache.
+  // (A sample that fits in cache runs 5 % slower with the extra
+  // instructions: 3 600 spheres did; 28 800 ran as fast or, while other
+  // tenants loaded the memory, 11 % faster; 230 400 and 1 843 200 ran 12 %
+  // and 6 % faster than with the second particle's own data alone, and the
+  // list entries gained 7-10 % more at 230 400.)
   const bool prefetch = p.size() > kPrefetchAbove;
   const bool any_shared = !plan.shared_particle.empty();
   // One block, as a function of its own: the OpenMP-outlined loop body
@@ -377,9 +381,16 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
     const std::uint32_t* first_all = nl.candidate_first.data() + x_begin;
     const std::uint32_t* second_all = nl.candidate_second.data() + x_begin;
     double dx[kPairBlock], dy[kPairBlock], dz[kPairBlock], dist2[kPairBlock], touching[kPairBlock];
-    if (prefetch)
-      for (std::size_t x = x_begin; x < x_end && x + kPrefetchPairs < candidates; ++x) {
-        const std::uint32_t ahead = nl.candidate_second[x + kPrefetchPairs];
+    if (prefetch) {
+      for (std::size_t x = x_begin + 2 * kPairBlock; x < x_end + 2 * kPairBlock && x < candidates;
+           x += kEntriesPerLine) {
+        __builtin_prefetch(&candidate[x]);
+        __builtin_prefetch(&nl.candidate_first[x]);
+        __builtin_prefetch(&nl.candidate_second[x]);
+        __builtin_prefetch(&nl.candidate_shift[x]);
+      }
+      for (std::size_t x = x_begin + kPairBlock; x < x_end + kPairBlock && x < candidates; ++x) {
+        const std::uint32_t ahead = nl.candidate_second[x];
         __builtin_prefetch(&p.s[ahead]);
         __builtin_prefetch(&p.radius[ahead]);
         __builtin_prefetch(&p.u[ahead]);
@@ -389,6 +400,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
         __builtin_prefetch(&p.torque[ahead], 1);
         __builtin_prefetch(&plan.slot[ahead]);
       }
+    }
 #pragma omp simd
     for (std::size_t q = 0; q < pairs; ++q) {
       const std::size_t i = first_all[q], j = second_all[q];
