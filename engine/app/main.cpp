@@ -47,7 +47,11 @@ const char* kBenchHelp =
     "  --replicate K tiles the sample K x K x K for scaling runs.\n"
     "  --tangential mindlin_noslip times the no-slip law instead (closer to the\n"
     "  peers' incremental laws, see bench/README.md). The peak memory per\n"
-    "  sphere includes one neighbour-list rebuild (untimed), as a run has.\n";
+    "  sphere includes one neighbour-list rebuild (untimed), as a run has.\n"
+    "  It also prints where the timed steps' wall time went, in us per step:\n"
+    "  the kick-drift region, the list's upkeep between the regions, the\n"
+    "  force region, and each thread's kick-drift, pairs, barrier wait, and\n"
+    "  shared particles' sums with the closing kick.\n";
 
 struct Args {
   std::vector<std::string> positional;

@@ -57,6 +57,20 @@ System replicate(const System& base, int k) {
   return s;
 }
 
+// Where the timed steps' wall time went (quicksand/step_phases.hpp), in
+// microseconds per step: the team's two parallel regions and what runs on
+// one thread between them, then each thread's part of the regions.
+void print_phases(const StepPhases& phases, std::int64_t steps) {
+  const double us = 1e6 / static_cast<double>(steps);
+  std::printf("phases_us_per_step  kick_drift_region %.2f  between_regions %.2f  force_region %.2f\n",
+              phases.kick_drift_region * us, phases.between * us, phases.force_region * us);
+  for (std::size_t t = 0; t < phases.thread.size(); ++t) {
+    const StepPhases::Thread& p = phases.thread[t];
+    std::printf("thread %zu  kick_drift %.2f  pairs %.2f  barrier_wait %.2f  shared_sums_and_kick %.2f\n", t,
+                p.kick_drift * us, p.pairs * us, p.barrier * us, p.finish * us);
+  }
+}
+
 long peak_rss_kib() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -77,9 +91,12 @@ int bench_command(const BenchOptions& o) {
   // As a run steps between its outputs: unmeasured steps (no per-pair
   // results stored), but the last (the contact count below measures).
   for (int i = 0; i < 50; ++i) s.advance(utc, false);  // warm-up
+  s.phases.reset(static_cast<std::size_t>(omp_get_max_threads()));
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t i = 0; i < o.steps; ++i) s.advance(utc, i + 1 == o.steps);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const StepPhases phases = s.phases;  // the timed steps' alone
+  s.phases = StepPhases{};
   const Coordination c = coordination(s);
   const double n = static_cast<double>(s.particles.size());
   std::printf(
@@ -96,6 +113,7 @@ int bench_command(const BenchOptions& o) {
   std::printf("ns_per_particle_step %.2f  steps_per_s %.1f  peak_rss_per_particle_bytes %.0f\n",
               secs * 1e9 / (n * static_cast<double>(o.steps)), static_cast<double>(o.steps) / secs,
               std::max(rss_before, peak_rss_kib()) * 1024.0 / n);
+  print_phases(phases, o.steps);
   return 0;
 }
 

@@ -157,8 +157,10 @@ void System::advance(Control& control, bool measurable) {
   const Vec3* s_build = tracked ? neighbors.reference_positions().data() : nullptr;
   const Vec3* s_refresh = tracked ? neighbors.refresh_positions().data() : nullptr;
   double max_speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
+  const double drift_started = omp_get_wtime();
 #pragma omp parallel reduction(max : max_speed2, since_build2, since_refresh2)
   {
+    const double started = omp_get_wtime();
     const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
     const DriftMaxima m =
         tracked ? kick_and_drift<true>(p, mine, dt, pending_half_kick_, dt_h_inv_entries, h_entries, s_build, s_refresh)
@@ -166,7 +168,11 @@ void System::advance(Control& control, bool measurable) {
     max_speed2 = m.speed2;
     since_build2 = m.since_build2;
     since_refresh2 = m.since_refresh2;
+    if (StepPhases::Thread* timed = phases.of(static_cast<std::size_t>(omp_get_thread_num())))
+      timed->kick_drift += omp_get_wtime() - started;
   }
+  const double drifted = omp_get_wtime();
+  if (phases.timing()) phases.kick_drift_region += drifted - drift_started;
   // Sanity guard: a particle that jumps a whole skin in one step means dt is
   // far too large for the contact stiffness (the list itself is checked every
   // step, so it stays valid; the dynamics does not).
@@ -186,7 +192,12 @@ void System::advance(Control& control, bool measurable) {
   else if (due == NeighborList::Due::refresh)
     neighbors.refresh(particles, cell);
   pending_half_kick_ = 0.0;
+  const double forces_started = omp_get_wtime();
   forces_then_kick(dt, measurable, measurable);
+  if (phases.timing()) {
+    phases.between += forces_started - drifted;
+    phases.force_region += omp_get_wtime() - forces_started;
+  }
   if (!measurable) pending_half_kick_ = 0.5 * dt;
   ++step;
   time += dt;
@@ -741,6 +752,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
       // particle-step, vCPUs far apart.)
       const double computed = omp_get_wtime() - started;
 #pragma omp barrier
+      const double waited = omp_get_wtime();
       for (std::size_t slot = plan.shared_start[tid]; slot < plan.shared_start[tid + 1]; ++slot)
         finish_shared(slot);
       // This thread's particles have all their forces now (its shared ones
@@ -748,6 +760,11 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
       // closing kick needs no other thread, and no region of its own.
       if (kick_after) half_kick(p, plan.particles(tid), 0.5 * dt);
       if (threads > 1) balance.record(tid, plan.pairs(tid).end - plan.pairs(tid).begin, computed);
+      if (StepPhases::Thread* timed = phases.of(tid)) {
+        timed->pairs += computed;
+        timed->barrier += waited - started - computed;
+        timed->finish += omp_get_wtime() - waited;
+      }
     }
   }
   return planned_team;

@@ -12,6 +12,7 @@
 #include "quicksand/material.hpp"
 #include "quicksand/neighbor_list.hpp"
 #include "quicksand/particles.hpp"
+#include "quicksand/step_phases.hpp"
 #include "quicksand/thread_balance.hpp"
 #include "quicksand/thread_plan.hpp"
 
@@ -38,6 +39,9 @@ class System {
   // Each thread's share of the pair work: adapted to the threads' measured
   // speeds unless fixed (it changes no result).
   ThreadBalance balance;
+  // Where the steps' wall time goes, per thread (for `dem bench`): recorded
+  // once sized with phases.reset(threads), nothing before.
+  StepPhases phases;
 
   // Per-pair results of the last force evaluation that stored them (all
   // do but the steps advanced unmeasurable: see advance()).
