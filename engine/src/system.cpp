@@ -13,6 +13,7 @@
 #include "quicksand/control/control.hpp"
 #include "quicksand/matrix_entries.hpp"
 #include "quicksand/simd_target.hpp"
+#include "quicksand/team.hpp"
 #if defined(QUICKSAND_SIMD_INTRINSICS)
 #include <immintrin.h>
 #endif
@@ -133,11 +134,7 @@ DriftMaxima kick_and_drift(Particles& p, ThreadRange r, double dt, double pendin
 QUICKSAND_SIMD_END
 
 void System::kick(double half_dt) {
-  Particles& p = particles;
-#pragma omp parallel
-  {
-    half_kick(p, own_particles(omp_get_num_threads(), omp_get_thread_num()), half_dt);
-  }
+  on_each_thread([&](std::size_t threads, std::size_t t) { half_kick(particles, own_particles(threads, t), half_dt); });
 }
 
 void System::advance(Control& control, bool measurable) {
@@ -156,20 +153,31 @@ void System::advance(Control& control, bool measurable) {
   const MatrixEntries h_entries(cell.h()), dt_h_inv_entries(Mat3(dt * h_inv));
   const Vec3* s_build = tracked ? neighbors.reference_positions().data() : nullptr;
   const Vec3* s_refresh = tracked ? neighbors.refresh_positions().data() : nullptr;
-  double max_speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
-  const double drift_started = omp_get_wtime();
-#pragma omp parallel reduction(max : max_speed2, since_build2, since_refresh2)
-  {
+  const auto drift = [&](std::size_t threads, std::size_t t) {
     const double started = omp_get_wtime();
-    const ThreadRange mine = own_particles(omp_get_num_threads(), omp_get_thread_num());
+    const ThreadRange mine = own_particles(threads, t);
     const DriftMaxima m =
         tracked ? kick_and_drift<true>(p, mine, dt, pending_half_kick_, dt_h_inv_entries, h_entries, s_build, s_refresh)
                 : kick_and_drift<false>(p, mine, dt, pending_half_kick_, dt_h_inv_entries, h_entries, nullptr, nullptr);
+    if (StepPhases::Thread* timed = phases.of(t)) timed->kick_drift += omp_get_wtime() - started;
+    return m;
+  };
+  const double drift_started = omp_get_wtime();
+  double max_speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
+  if (single_thread_team()) {  // (quicksand/team.hpp; the region is for the reduction)
+    const DriftMaxima m = drift(1, 0);
     max_speed2 = m.speed2;
     since_build2 = m.since_build2;
     since_refresh2 = m.since_refresh2;
-    if (StepPhases::Thread* timed = phases.of(static_cast<std::size_t>(omp_get_thread_num())))
-      timed->kick_drift += omp_get_wtime() - started;
+  } else {
+#pragma omp parallel reduction(max : max_speed2, since_build2, since_refresh2)
+    {
+      const DriftMaxima m =
+          drift(static_cast<std::size_t>(omp_get_num_threads()), static_cast<std::size_t>(omp_get_thread_num()));
+      max_speed2 = m.speed2;
+      since_build2 = m.since_build2;
+      since_refresh2 = m.since_refresh2;
+    }
   }
   const double drifted = omp_get_wtime();
   if (phases.timing()) phases.kick_drift_region += drifted - drift_started;
@@ -715,10 +723,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
     end_run();
   };
   bool planned_team = true;
-#pragma omp parallel
-  {
-    const std::size_t threads = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
+  on_each_thread([&](std::size_t threads, std::size_t tid) {
     const bool planned = threads == plan.threads();
     if (tid == 0) planned_team = planned;
     const double started = omp_get_wtime();
@@ -751,7 +756,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
       // fewer pairs, and the other then waited for it: 71.4 vs 70.5 ns per
       // particle-step, vCPUs far apart.)
       const double computed = omp_get_wtime() - started;
-#pragma omp barrier
+      team_barrier(threads);
       const double waited = omp_get_wtime();
       for (std::size_t slot = plan.shared_start[tid]; slot < plan.shared_start[tid + 1]; ++slot)
         finish_shared(slot);
@@ -766,7 +771,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
         timed->finish += omp_get_wtime() - waited;
       }
     }
-  }
+  });
   return planned_team;
 }
 
