@@ -164,7 +164,8 @@ void System::advance(Control& control, bool measurable) {
   };
   const double drift_started = omp_get_wtime();
   double max_speed2 = 0.0, since_build2 = 0.0, since_refresh2 = 0.0;
-  if (single_thread_team()) {  // (quicksand/team.hpp; the region is for the reduction)
+  // One thread: no OpenMP region (quicksand/team.hpp); a team reduces the maxima in one.
+  if (single_thread_team()) {
     const DriftMaxima m = drift(1, 0);
     max_speed2 = m.speed2;
     since_build2 = m.since_build2;

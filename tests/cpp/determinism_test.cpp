@@ -20,12 +20,7 @@ namespace {
 // none for the adaptive balance.
 System run_utc(int threads, TangentialLaw law, std::vector<double> shares = {}) {
   omp_set_num_threads(threads);
-  const Material mat = glass(0.5, 0.05, 5e12);
-  PackingSpec ps;
-  ps.nc = 3;  // 108 spheres
-  ps.v_rms = 3e-5;
-  ps.w_rms = 3e-5 / ps.r;
-  System s = dense_packing(mat, law, ps, 0.2);
+  System s = moving_glass_packing(3, law);  // 108 spheres
   if (!shares.empty()) s.balance.fix(std::move(shares));
   s.initialize();
   const int steps = 400;

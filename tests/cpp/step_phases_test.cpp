@@ -12,20 +12,11 @@
 namespace qs::test {
 namespace {
 
-System packing() {
-  PackingSpec ps;
-  ps.nc = 4;  // 256 spheres
-  ps.v_rms = 3e-5;
-  ps.w_rms = 3e-5 / ps.r;
-  System s = dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
-  s.initialize();
-  return s;
-}
-
 TEST(StepPhases, AccountForTheStepsWallTimeOnce) {
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
-    System s = packing();
+    System s = moving_glass_packing(4);  // 256 spheres
+    s.initialize();
     StrainRateControl control(Vec3(1.0, -0.5, -0.5) * (0.02 / (400 * s.dt)), s.cell.h(), 0);
     for (int k = 0; k < 20; ++k) s.advance(control, false);
     EXPECT_FALSE(s.phases.timing());

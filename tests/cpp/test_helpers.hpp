@@ -183,6 +183,18 @@ inline System dense_packing(const Material& mat, TangentialLaw law, const Packin
   return s;
 }
 
+// The shearing tests' packing: glass spheres (friction 0.5, damping 0.05,
+// density scaled 5e12) in nc^3 FCC cells, moving (fluctuation velocities of
+// rms 3e-5 m/s, spins of rms 3e-5 / r rad/s), dt a fifth of Rayleigh's; not
+// initialized, so that a test can set up the team first.
+inline System moving_glass_packing(int nc, TangentialLaw law = TangentialLaw::mindlin_deresiewicz) {
+  PackingSpec ps;
+  ps.nc = nc;
+  ps.v_rms = 3e-5;
+  ps.w_rms = 3e-5 / ps.r;
+  return dense_packing(glass(0.5, 0.05, 5e12), law, ps, 0.2);
+}
+
 // ---------------------------------------------------------------- files
 
 // A fresh, empty temporary directory, removed with the object.

@@ -18,11 +18,7 @@ namespace qs::test {
 namespace {
 
 System sheared_packing() {
-  PackingSpec ps;
-  ps.nc = 3;  // 108 spheres
-  ps.v_rms = 3e-5;
-  ps.w_rms = 3e-5 / ps.r;
-  System s = dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  System s = moving_glass_packing(3);  // 108 spheres
   s.initialize();
   return s;
 }
