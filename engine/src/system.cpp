@@ -370,7 +370,8 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
   // A large sample is not in cache. While a block computes, the pair
   // kernel fetches what the next blocks read: the second particles of the
   // next block's pairs (a scattered load), with the lines their force and
-  // torque will be added to and their thread-plan slots; and the list
+  // torque will be added to and their thread-plan slots (if any particle
+  // is shared); and the list
   // entries two blocks ahead, whose four streams advance too slowly (a line
   // per 16 candidates) for the hardware prefetcher to keep them in cache.
   // (A sample that fits in cache runs 5 % slower with the extra
@@ -418,7 +419,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
         __builtin_prefetch(&p.mass[ahead]);
         __builtin_prefetch(&p.force[ahead], 1);
         __builtin_prefetch(&p.torque[ahead], 1);
-        __builtin_prefetch(&plan.slot[ahead]);
+        if (any_shared) __builtin_prefetch(&plan.slot[ahead]);
       }
     }
 #pragma omp simd
@@ -669,8 +670,9 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
     // ascending order, as a gather over its pairs would (a pair apart adds
     // nothing: its results are zero); f - x is the reaction.
     if (!planned) return;
+    // (Without shared particles, one thread, the slots are not read: 1-2 %.)
     const auto sum_of = [&](std::uint32_t x, Vec3*& f, Vec3*& tq) {
-      const std::uint32_t slot = plan.slot[x];
+      const std::uint32_t slot = any_shared ? plan.slot[x] : ThreadPlan::kNotShared;
       if (slot == ThreadPlan::kNotShared) {
         f = &p.force[x];
         tq = &p.torque[x];
