@@ -229,14 +229,19 @@ NeighborList::Due NeighborList::due_after(double since_build2, double since_refr
 void NeighborList::refresh(const Particles& p, const Cell& cell) {
   const Mat3& h = cell.h();
   const double gap = margin();
-  candidates.clear();
-  candidates.reserve(first.size());
+  // Without a branch: whether a pair stays a candidate is a coin toss from
+  // pair to pair (~3 in 4 do), and a mispredicted branch per pair was most
+  // of a refresh.
+  candidates.resize(first.size());
+  std::size_t kept = 0;
   for (std::size_t c = 0; c < first.size(); ++c) {
     const std::uint32_t i = first[c], j = second[c];
     const double reach = p.radius[i] + p.radius[j] + gap;
     const Vec3 d = h * (p.s[j] + shift[c].vector().cast<double>() - p.s[i]);
-    if (touching[c] || d.squaredNorm() < reach * reach) candidates.push_back(static_cast<std::uint32_t>(c));
+    candidates[kept] = static_cast<std::uint32_t>(c);
+    kept += static_cast<std::size_t>(touching[c] != 0) | static_cast<std::size_t>(d.squaredNorm() < reach * reach);
   }
+  candidates.resize(kept);
   candidate_first.resize(candidates.size());
   candidate_second.resize(candidates.size());
   candidate_shift.resize(candidates.size());
