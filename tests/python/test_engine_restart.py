@@ -74,11 +74,15 @@ def test_thread_count_does_not_change_bits(sample, tmp_path):
 
 
 def test_sigkill_then_resume_is_bit_identical(sample, tmp_path):
-    steps = 30000
+    steps = 40000
     reference = tmp_path / "ref.h5"
     cfg = run_config(tmp_path, steps=steps, checkpoint_seconds=0.05)
+    started = time.time()
     subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(reference),
                     "--quiet"], check=True, capture_output=True)
+    # The kill comes at a fraction of the uninterrupted run's wall time, so
+    # that a faster engine or machine still kills it mid-run.
+    run_seconds = time.time() - started
 
     out = tmp_path / "killed.h5"
     checkpoint = Path(str(out) + ".checkpoint")
@@ -88,7 +92,7 @@ def test_sigkill_then_resume_is_bit_identical(sample, tmp_path):
     while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
         time.sleep(0.01)
     # Let it run on past a few more checkpoints, then kill it hard at an arbitrary step.
-    time.sleep(0.3 + (os.getpid() % 7) * 0.05)
+    time.sleep(run_seconds * (0.3 + (os.getpid() % 7) * 0.05))
     if proc.poll() is not None:
         pytest.fail("the run finished before it could be killed; raise the step count")
     proc.send_signal(signal.SIGKILL)
