@@ -371,9 +371,9 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
   // kernel fetches what the next blocks read: the second particles of the
   // next block's pairs (a scattered load), with the lines their force and
   // torque will be added to and their thread-plan slots (if any particle
-  // is shared); and the list
-  // entries two blocks ahead, whose four streams advance too slowly (a line
-  // per 16 candidates) for the hardware prefetcher to keep them in cache.
+  // is shared); and the list entries two blocks ahead, whose four streams
+  // advance too slowly (a line per 16 candidates) for the hardware
+  // prefetcher to keep them in cache.
   // (A sample that fits in cache runs 5 % slower with the extra
   // instructions: 3 600 spheres did; 28 800 ran as fast or, while other
   // tenants loaded the memory, 11 % faster; 230 400 and 1 843 200 ran 12 %
@@ -381,6 +381,9 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
   // list entries gained 7-10 % more at 230 400.)
   const bool prefetch = p.size() > kPrefetchAbove;
   const bool any_shared = !plan.shared_particle.empty();
+  // A particle's slot in the plan's partial sums (none without shared
+  // particles, one thread: the slots are not read then, 1-2 %).
+  const auto slot_of = [&](std::uint32_t x) { return any_shared ? plan.slot[x] : ThreadPlan::kNotShared; };
   // One block, as a function of its own: the OpenMP-outlined loop body
   // would not carry this region's SIMD target (quicksand/simd_target.hpp).
   // The pipeline runs over the candidates (NeighborList::candidates): a
@@ -656,8 +659,7 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
       const std::uint32_t c = t.c[q];
       if (q >= stored) hb.store<Tangential::has_branch_state>(q, nl.state[c]);
       nl.touching[c] = 1;
-      if (store_all || (any_shared && (plan.slot[t.i[q]] != ThreadPlan::kNotShared ||
-                                       plan.slot[t.j[q]] != ThreadPlan::kNotShared))) {
+      if (store_all || slot_of(t.i[q]) != ThreadPlan::kNotShared || slot_of(t.j[q]) != ThreadPlan::kNotShared) {
         pair_force[c] = Vec3(t.fx[q], t.fy[q], t.fz[q]);
         pair_overlap[c] = t.overlap[q];
         pair_moment[c] = Vec3(t.mx[q], t.my[q], t.mz[q]);
@@ -670,9 +672,8 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
     // ascending order, as a gather over its pairs would (a pair apart adds
     // nothing: its results are zero); f - x is the reaction.
     if (!planned) return;
-    // (Without shared particles, one thread, the slots are not read: 1-2 %.)
     const auto sum_of = [&](std::uint32_t x, Vec3*& f, Vec3*& tq) {
-      const std::uint32_t slot = any_shared ? plan.slot[x] : ThreadPlan::kNotShared;
+      const std::uint32_t slot = slot_of(x);
       if (slot == ThreadPlan::kNotShared) {
         f = &p.force[x];
         tq = &p.torque[x];
