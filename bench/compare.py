@@ -124,8 +124,14 @@ class Quicksand(Code):
         self.how = f"OpenMP {threads}"
         n = int(re.search(r"particles (\d+)", text).group(1))
         ns = float(m.group(1))
-        return dict(ns=ns, steps_per_s=float(m.group(2)), particles=n, p0=None,
-                    cpu_share=cpu / (wall * threads)), None
+        res = dict(ns=ns, steps_per_s=float(m.group(2)), particles=n, p0=None, cpu_share=cpu / (wall * threads))
+        # With two or more threads `dem bench` also measures how far apart
+        # its cores were: on a VM that changes from run to run, and the
+        # two-thread figure with it.
+        c2c = re.search(r"core_to_core_ns (\S+)", text)
+        if c2c:
+            res["core_to_core_ns"] = float(c2c.group(1))
+        return res, None
 
 
 LAW_SHORT = dict(mindlin_deresiewicz="MD", mindlin_noslip="noslip")
@@ -286,6 +292,11 @@ def main():
             print(f"{c.name:<10} {threads:>7}  {r['how']:<10} {r['ns']:>16.1f} {r['steps_per_s']:>9.1f} "
                   f"{ratio:>11.2f} {p0:>7} {100 * r['cpu_share']:>5.0f}")
             rows.append(dict(code=c.name, threads=threads, **r, ratio_to_quicksand=ratio))
+    for (name, threads), r in sorted(best.items()):
+        if "core_to_core_ns" in r:
+            notes.append(f"{name} on {threads} threads: its cores were {r['core_to_core_ns']:.0f} ns apart in the "
+                         f"kept run (one-way time of a cache line between threads 0 and 1; every line a step "
+                         f"shares between threads pays it)")
     if a.warm != 50 and "quicksand" in a.codes:
         notes.append(f"quicksand: `dem bench` always warms up 50 steps (the peers {a.warm})")
     for n in notes:

@@ -51,7 +51,9 @@ const char* kBenchHelp =
     "  It also prints where the timed steps' wall time went, in us per step:\n"
     "  the kick-drift region, the list's upkeep between the regions, the\n"
     "  force region, and each thread's kick-drift, pairs, barrier wait, and\n"
-    "  shared particles' sums with the closing kick.\n";
+    "  shared particles' sums with the closing kick. On two or more threads,\n"
+    "  core_to_core_ns is how far apart threads 0 and 1 ran (the one-way time\n"
+    "  of a cache line between them, measured after the timed steps).\n";
 
 struct Args {
   std::vector<std::string> positional;

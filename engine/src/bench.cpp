@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "quicksand/control/strain_rate.hpp"
+#include "quicksand/core_latency.hpp"
 #include "quicksand/io/config.hpp"
 #include "quicksand/io/sample.hpp"
 #include "quicksand/measure/coordination.hpp"
@@ -114,6 +115,8 @@ int bench_command(const BenchOptions& o) {
               secs * 1e9 / (n * static_cast<double>(o.steps)), static_cast<double>(o.steps) / secs,
               std::max(rss_before, peak_rss_kib()) * 1024.0 / n);
   print_phases(phases, o.steps);
+  // (After the timed steps, so as not to disturb them.)
+  if (omp_get_max_threads() >= 2) std::printf("core_to_core_ns %.0f\n", core_to_core_ns());
   return 0;
 }
 

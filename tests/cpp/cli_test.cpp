@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "quicksand/io/hdf5.hpp"
 #include "test_helpers.hpp"
@@ -112,6 +113,30 @@ TEST_F(Cli, BenchRejectsAnUnknownTangentialLaw) {
   EXPECT_NE(r.err.find("mindlin_noslip"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("coulomb"), std::string::npos) << r.err;
   EXPECT_EQ(listing(dir), before);
+}
+
+// What `dem bench` prints on stdout (and its exit code).
+std::pair<int, std::string> bench_output(const std::string& args, const TempDir& dir) {
+  const std::string out_file = dir.file("bench.txt");
+  const std::string cmd = std::string("'") + QUICKSAND_DEM_BINARY + "' bench " + args + " > '" + out_file + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(out_file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::filesystem::remove(out_file);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+TEST_F(Cli, BenchSaysHowFarApartItsTwoThreadsRan) {
+  const auto [two_rc, two] = bench_output("--sample '" + sample + "' --steps 5 --threads 2", dir);
+  ASSERT_EQ(two_rc, 0) << two;
+  EXPECT_NE(two.find("ns_per_particle_step"), std::string::npos) << two;
+  const std::size_t at = two.find("core_to_core_ns ");
+  ASSERT_NE(at, std::string::npos) << two;
+  EXPECT_GT(std::stod(two.substr(at + 16)), 1.0) << two;
+  const auto [one_rc, one] = bench_output("--sample '" + sample + "' --steps 5 --threads 1", dir);
+  ASSERT_EQ(one_rc, 0) << one;
+  EXPECT_EQ(one.find("core_to_core_ns"), std::string::npos) << one;
 }
 
 TEST_F(Cli, MalformedJson) {
