@@ -1,0 +1,50 @@
+"""bench/compare.py end to end with quicksand alone (the peers are optional
+Debian packages): one row per thread count from `dem bench`, ratios against
+itself of 1, and on two threads the note of how far apart the cores ran."""
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+DEM = ROOT / "build" / "bin" / "dem"
+
+pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
+
+
+@pytest.fixture(scope="module")
+def sample(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sample")
+    cfg = d / "prep.json"
+    cfg.write_text(json.dumps({
+        "particles": {"diameters": [0.28e-3, 0.29e-3, 0.30e-3], "counts": [80, 160, 80]},
+        "mean_stress": 1e5, "seed": 7, "prepare": {"compaction_friction": 0.3},
+    }))
+    out = d / "s.h5"
+    subprocess.run([str(DEM), "prepare", str(cfg), "-o", str(out), "--quiet"], check=True, capture_output=True)
+    return out
+
+
+def test_compare_reports_quicksand_on_one_and_two_threads(sample, tmp_path):
+    out = tmp_path / "compare.json"
+    r = subprocess.run([sys.executable, str(ROOT / "bench" / "compare.py"), "--sample", str(sample),
+                        "--threads", "1", "2", "--repeat", "1", "--steps", "20", "--codes", "quicksand",
+                        "--dem", str(DEM), "--workdir", str(tmp_path / "work"), "--json", str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    result = json.loads(out.read_text())
+    rows = {row["threads"]: row for row in result["results"] if row["code"] == "quicksand"}
+    assert sorted(rows) == [1, 2], result
+    for threads, row in rows.items():
+        assert row["particles"] == 320
+        assert row["ns"] > 0 and math.isfinite(row["ns"])
+        assert row["ratio_to_quicksand"] == 1.0
+        # steps/s and ns per particle-step describe the same timing.
+        assert row["steps_per_s"] == pytest.approx(1e9 / (row["ns"] * row["particles"]), rel=0.01)
+    assert "core_to_core_ns" not in rows[1]
+    assert rows[2]["core_to_core_ns"] > 1.0
+    assert any("quicksand on 2 threads: its cores were" in n for n in result["notes"]), result["notes"]
+    assert "cores were" in r.stdout
