@@ -13,6 +13,7 @@
 #include "quicksand/io/sample.hpp"
 #include "quicksand/measure/coordination.hpp"
 #include "quicksand/prepare.hpp"
+#include "quicksand/replicate.hpp"
 
 namespace qs {
 
@@ -30,32 +31,6 @@ System quick_sample(const EngineSettings& engine) {
   servo.unbalanced_tolerance = 0.05;
   equilibrate(s, 1e5, servo, 100000, true, "bench sample");
   s.material.friction = engine.material.friction;
-  return s;
-}
-
-System replicate(const System& base, int k) {
-  if (k == 1) return base;
-  System s;
-  s.material = base.material;
-  s.law = base.law;
-  s.dt = base.dt;
-  std::vector<double> radii;
-  for (int x = 0; x < k; ++x)
-    for (int y = 0; y < k; ++y)
-      for (int z = 0; z < k; ++z) radii.insert(radii.end(), base.particles.radius.begin(), base.particles.radius.end());
-  s.particles.resize_with_radii(radii, s.material);
-  std::size_t idx = 0;
-  for (int x = 0; x < k; ++x)
-    for (int y = 0; y < k; ++y)
-      for (int z = 0; z < k; ++z)
-        for (std::size_t i = 0; i < base.particles.size(); ++i, ++idx) {
-          Vec3 f = base.particles.s[i];
-          for (int a = 0; a < 3; ++a) f[a] -= std::floor(f[a]);
-          s.particles.s[idx] = (f + Vec3(x, y, z)) / k;
-        }
-  s.cell = Cell(base.cell.h() * k);
-  s.neighbors.skin = base.neighbors.skin;
-  s.initialize();
   return s;
 }
 
