@@ -774,6 +774,8 @@ bool System::compute_pair_forces(double history_dt, bool kick_after, bool pair_r
         timed->barrier += waited - started - computed;
         timed->finish += omp_get_wtime() - waited;
       }
+    } else if (StepPhases::Thread* timed = phases.of(tid)) {
+      timed->pairs += omp_get_wtime() - started;  // (the sums follow on one thread)
     }
   });
   return planned_team;

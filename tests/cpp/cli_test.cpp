@@ -116,9 +116,9 @@ TEST_F(Cli, BenchRejectsAnUnknownTangentialLaw) {
 }
 
 // What `dem bench` prints on stdout (and its exit code).
-std::pair<int, std::string> bench_output(const std::string& args, const TempDir& dir) {
+std::pair<int, std::string> bench_output(const std::string& args, const TempDir& dir, const std::string& env = "") {
   const std::string out_file = dir.file("bench.txt");
-  const std::string cmd = std::string("'") + QUICKSAND_DEM_BINARY + "' bench " + args + " > '" + out_file + "' 2>&1";
+  const std::string cmd = env + " '" + QUICKSAND_DEM_BINARY + "' bench " + args + " > '" + out_file + "' 2>&1";
   const int status = std::system(cmd.c_str());
   std::ifstream in(out_file);
   std::stringstream ss;
@@ -137,6 +137,20 @@ TEST_F(Cli, BenchSaysHowFarApartItsTwoThreadsRan) {
   const auto [one_rc, one] = bench_output("--sample '" + sample + "' --steps 5 --threads 1", dir);
   ASSERT_EQ(one_rc, 0) << one;
   EXPECT_EQ(one.find("core_to_core_ns"), std::string::npos) << one;
+}
+
+// Under a runtime thread limit the team is smaller than the one planned
+// for: the step then sums the forces on one thread, and the bench still
+// accounts for the pairs' time (it used to print 0 for them).
+TEST_F(Cli, BenchTimesThePairsOfATeamSmallerThanPlanned) {
+  const auto [rc, text] = bench_output("--sample '" + sample + "' --steps 20 --threads 2", dir, "OMP_THREAD_LIMIT=1");
+  ASSERT_EQ(rc, 0) << text;
+  const std::size_t at = text.find("thread 0  kick_drift ");
+  ASSERT_NE(at, std::string::npos) << text;
+  const std::size_t pairs = text.find("pairs ", at);
+  ASSERT_NE(pairs, std::string::npos) << text;
+  EXPECT_GT(std::stod(text.substr(pairs + 6)), 0.0) << text;
+  EXPECT_EQ(text.find("core_to_core_ns"), std::string::npos) << text;  // (one thread ran)
 }
 
 TEST_F(Cli, MalformedJson) {
