@@ -164,6 +164,8 @@ class LammpsLike(Code):
             err = [l for l in text.splitlines() if "ERROR" in l]
             return None, f"failed (rc {rc}): {err[0] if err else 'no timed Loop line'}"
         secs, procs, steps, atoms = float(loops[-1][0]), int(loops[-1][1]), int(loops[-1][2]), int(loops[-1][3])
+        if procs != threads:  # (mpirun may start fewer processes than asked for)
+            return None, f"failed: ran on {procs} procs, not {threads}"
         return dict(ns=secs * 1e9 / (steps * atoms), steps_per_s=steps / secs, particles=atoms,
                     p0=first_thermo_pressure(text), cpu_share=cpu / (wall * threads)), None
 

@@ -5,27 +5,17 @@ import json
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-DEM = ROOT / "build" / "bin" / "dem"
+from engine_samples import DEM, ROOT, prepare_sample
 
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
 
 @pytest.fixture(scope="module")
 def sample(tmp_path_factory):
-    d = tmp_path_factory.mktemp("sample")
-    cfg = d / "prep.json"
-    cfg.write_text(json.dumps({
-        "particles": {"diameters": [0.28e-3, 0.29e-3, 0.30e-3], "counts": [80, 160, 80]},
-        "mean_stress": 1e5, "seed": 7, "prepare": {"compaction_friction": 0.3},
-    }))
-    out = d / "s.h5"
-    subprocess.run([str(DEM), "prepare", str(cfg), "-o", str(out), "--quiet"], check=True, capture_output=True)
-    return out
+    return prepare_sample(tmp_path_factory.mktemp("sample"), [0.28e-3, 0.29e-3, 0.30e-3], [80, 160, 80], seed=7)
 
 
 def test_compare_reports_quicksand_on_one_and_two_threads(sample, tmp_path):

@@ -2,28 +2,17 @@
 what happened, when and where; no output file is left, the checkpoint stays."""
 import json
 import subprocess
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-DEM = ROOT / "build" / "bin" / "dem"
+from engine_samples import DEM, prepare_sample
 
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
 
 @pytest.fixture(scope="module")
 def sample(tmp_path_factory):
-    d = tmp_path_factory.mktemp("guards")
-    cfg = d / "prep.json"
-    cfg.write_text(json.dumps({
-        "particles": {"diameters": [0.28e-3, 0.30e-3], "counts": [60, 60]},
-        "mean_stress": 1e5, "seed": 5, "prepare": {"compaction_friction": 0.3},
-    }))
-    out = d / "s.h5"
-    subprocess.run([str(DEM), "prepare", str(cfg), "-o", str(out), "--quiet"], check=True,
-                   capture_output=True)
-    return out
+    return prepare_sample(tmp_path_factory.mktemp("guards"), [0.28e-3, 0.30e-3], [60, 60], seed=5)
 
 
 def run_config(tmp_path, dt=None):
