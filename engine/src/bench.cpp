@@ -92,10 +92,8 @@ int bench_command(const BenchOptions& o) {
               std::max(rss_before, peak_rss_kib()) * 1024.0 / n);
   print_phases(phases, o.steps);
   // (After the timed steps, so as not to disturb them.)
-  if (omp_get_max_threads() >= 2) {
-    const double ns = core_to_core_ns();
-    if (std::isfinite(ns)) std::printf("core_to_core_ns %.0f\n", ns);  // (NaN: the runtime gave one thread)
-  }
+  const double ns = core_to_core_ns();
+  if (std::isfinite(ns)) std::printf("core_to_core_ns %.0f\n", ns);  // (NaN: a team of one thread)
   return 0;
 }
 

@@ -11,6 +11,19 @@ bool NeighborList::PairKey::operator<(const PairKey& o) const {
   return j != o.j ? j < o.j : k < o.k;
 }
 
+long NeighborList::find(std::uint32_t i, std::uint32_t j, const ImageShift& k) const {
+  std::size_t lo = 0, hi = size();
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi) / 2;
+    const bool before = first[mid] != i ? first[mid] < i : second[mid] != j ? second[mid] < j : shift[mid] < k;
+    if (before)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo < size() && first[lo] == i && second[lo] == j && shift[lo] == k ? static_cast<long>(lo) : -1;
+}
+
 void NeighborList::build(Particles& p, const Cell& cell) {
   const std::size_t n = p.size();
   max_radius_ = n ? p.max_radius() : 0.0;

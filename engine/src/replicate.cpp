@@ -45,7 +45,7 @@ System replicate(const System& base, int k) {
   s.step = base.step;
   s.time = base.time;
   s.neighbors.skin = base.neighbors.skin;
-  s.initialize();  // the tiled list, built afresh (no histories yet)
+  s.neighbors.build(s.particles, s.cell);  // the tiled list, afresh (no histories yet)
   // Each tiled pair's history from its base pair. A tiled pair (i', j',
   // shift') joins tiles t_i and t_j with branch vector
   // h (f_j - f_i + m), m = t_j - t_i + k shift'; in the base that is the
@@ -63,29 +63,13 @@ System replicate(const System& base, int k) {
                  static_cast<int>(tile / static_cast<std::size_t>(k) % static_cast<std::size_t>(k)),
                  static_cast<int>(tile % static_cast<std::size_t>(k)));
   };
-  const auto base_pair = [&bl](std::uint32_t i, std::uint32_t j, const ImageShift& shift) -> long {
-    // The list is sorted by (i, j, shift).
-    std::size_t lo = 0, hi = bl.size();
-    while (lo < hi) {
-      const std::size_t mid = (lo + hi) / 2;
-      const bool before = bl.first[mid] != i    ? bl.first[mid] < i
-                          : bl.second[mid] != j ? bl.second[mid] < j
-                                                : bl.shift[mid] < shift;
-      if (before)
-        lo = mid + 1;
-      else
-        hi = mid;
-    }
-    return lo < bl.size() && bl.first[lo] == i && bl.second[lo] == j && bl.shift[lo] == shift ? static_cast<long>(lo)
-                                                                                            : -1;
-  };
   std::size_t touching = 0;
   for (std::size_t c = 0; c < nl.size(); ++c) {
     const std::uint32_t i = nl.first[c] % n, j = nl.second[c] % n;
     const Vec3i m = tile_vector(nl.second[c] / n) - tile_vector(nl.first[c] / n) + k * nl.shift[c].vector();
     const Vec3i base_shift = m + whole[i] - whole[j];
     const bool turned = j < i;
-    const long from = turned ? base_pair(j, i, ImageShift(Vec3i(-base_shift))) : base_pair(i, j, ImageShift(base_shift));
+    const long from = turned ? bl.find(j, i, ImageShift(Vec3i(-base_shift))) : bl.find(i, j, ImageShift(base_shift));
     if (from < 0) continue;
     nl.state[c] = bl.state[static_cast<std::size_t>(from)];
     nl.touching[c] = bl.touching[static_cast<std::size_t>(from)];

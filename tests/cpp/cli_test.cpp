@@ -25,18 +25,23 @@ struct Result {
   std::string err;
 };
 
-Result run_dem(const std::string& args, const TempDir& dir) {
-  const std::string err_file = dir.file("stderr.txt");
-  const std::string cmd = std::string("'") + QUICKSAND_DEM_BINARY + "' " + args + " > /dev/null 2> '" + err_file + "'";
+// `env dem args`, with `redirect` sending its output into `file`: the exit
+// code and what the file got (the file is removed).
+std::pair<int, std::string> run_into(const std::string& env, const std::string& args, const std::string& redirect,
+                                     const std::string& file) {
+  const std::string cmd = env + " '" + QUICKSAND_DEM_BINARY + "' " + args + " " + redirect;
   const int status = std::system(cmd.c_str());
-  Result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err_file);
+  std::ifstream in(file);
   std::stringstream ss;
   ss << in.rdbuf();
-  r.err = ss.str();
-  std::filesystem::remove(err_file);
-  return r;
+  std::filesystem::remove(file);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+Result run_dem(const std::string& args, const TempDir& dir) {
+  const std::string err_file = dir.file("stderr.txt");
+  const auto [exit_code, err] = run_into("", args, "> /dev/null 2> '" + err_file + "'", err_file);
+  return {exit_code, err};
 }
 
 void write_text(const std::string& path, const std::string& text) {
@@ -118,13 +123,7 @@ TEST_F(Cli, BenchRejectsAnUnknownTangentialLaw) {
 // What `dem bench` prints on stdout (and its exit code).
 std::pair<int, std::string> bench_output(const std::string& args, const TempDir& dir, const std::string& env = "") {
   const std::string out_file = dir.file("bench.txt");
-  const std::string cmd = env + " '" + QUICKSAND_DEM_BINARY + "' bench " + args + " > '" + out_file + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(out_file);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::filesystem::remove(out_file);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+  return run_into(env, "bench " + args, "> '" + out_file + "' 2>&1", out_file);
 }
 
 TEST_F(Cli, BenchSaysHowFarApartItsTwoThreadsRan) {

@@ -39,6 +39,9 @@ class NeighborList {
   std::uint64_t layout = 0;
 
   std::size_t size() const { return first.size(); }
+  // The index of pair (i, j) with j's image shift k (i < j), or -1 if the
+  // list does not hold it (a binary search in the list's order).
+  long find(std::uint32_t i, std::uint32_t j, const ImageShift& k) const;
 
   // Wrap particles into the cell, rebuild the pairs and carry history over.
   void build(Particles& p, const Cell& cell);
