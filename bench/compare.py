@@ -3,7 +3,7 @@
 
     /usr/bin/python3 bench/compare.py --sample S.h5 [--steps 2000] [--threads 1 2]
         [--warm 50] [--repeat 3] [--codes quicksand lammps liggghts yade]
-        [--workdir DIR] [--dem build/bin/dem] [--timeout 300]
+        [--workdir DIR] [--dem build/bin/dem] [--timeout 300] [--replicate K]
 
 Exports the sample (bench/export_sample.py) into WORKDIR, then for each thread
 count runs every available code on it for --warm steps and times the next
@@ -20,6 +20,9 @@ ns per particle-step, steps/s and the time ratio peer/quicksand (> 1: quicksand
 is faster), plus each code's pressure at the start as a check that the exported
 state and units are right (about 100 kPa for a prepared sample; LIGGGHTS reads
 an orthogonalised box, see bench/README.md). Logs stay in WORKDIR.
+--replicate K runs every code on the sample tiled K x K x K (quicksand: `dem
+bench --replicate K`; the peers: the export's tiles, export_sample.py), the
+peers' side of the scaling run (bench/scaling.sh).
 """
 
 import argparse
@@ -114,7 +117,7 @@ class Quicksand(Code):
 
     def measure(self, a, wd, threads, rep):
         cmd = [self.dem, "bench", "--sample", self.sample, "--steps", str(a.steps), "--threads", str(threads),
-               "--tangential", self.law]
+               "--tangential", self.law, "--replicate", str(a.replicate)]
         env = dict(os.environ, OMP_NUM_THREADS=str(threads))
         log = os.path.join(wd, f"log.quicksand.{self.law}.T{threads}.{rep}")
         rc, text, wall, cpu = run(cmd, wd, env, a.timeout, log)
@@ -229,21 +232,26 @@ def main():
                     choices=["mindlin_deresiewicz", "mindlin_noslip"],
                     help="quicksand's tangential law(s); the first is the reference of the ratios "
                          "(mindlin_noslip is the law closest to the peers', bench/README.md)")
+    ap.add_argument("--replicate", type=int, default=1, metavar="K",
+                    help="every code runs the sample tiled K x K x K (K = 8: 1.84M spheres for the paper's)")
     ap.add_argument("--json", help="also write the results here")
     a = ap.parse_args()
     if not os.path.exists(a.sample):
         sys.exit(f"compare: {a.sample} does not exist")
+    if a.replicate < 1:
+        sys.exit(f"compare: --replicate must be >= 1, got {a.replicate}")
 
     wd = os.path.abspath(a.workdir or tempfile.mkdtemp(prefix="qs_compare_"))
     os.makedirs(wd, exist_ok=True)
-    params = export_sample.export(a.sample, wd, [1e-4, -5e-5, -5e-5])
+    params = export_sample.export(a.sample, wd, [1e-4, -5e-5, -5e-5], a.replicate)
     peers = os.path.join(HERE, "peers")
     shutil.copy(os.path.join(peers, "lammps", "in.bench"), os.path.join(wd, "in.lammps"))
     shutil.copy(os.path.join(peers, "liggghts", "in.bench"), os.path.join(wd, "in.liggghts"))
     shutil.copy(os.path.join(peers, "yade", "bench.py"), os.path.join(wd, "yade_bench.py"))
 
     load0 = load_avg()
-    print(f"compare: {params['particles']} spheres, {a.steps} timed steps after {a.warm} warm-up, "
+    tiled = f" (the sample tiled {a.replicate}^3)" if a.replicate > 1 else ""
+    print(f"compare: {params['particles']} spheres{tiled}, {a.steps} timed steps after {a.warm} warm-up, "
           f"dt {params['dt']:.4g} s, skin {params['skin']:.3g} m, best of {a.repeat}; workdir {wd}")
     print(f"compare: load average {load0} on {os.cpu_count()} cores before")
 
@@ -307,7 +315,7 @@ def main():
           f"with start-up; well below 100 means the machine was shared and the numbers are not comparable")
     if a.json:
         with open(a.json, "w") as f:
-            json.dump(dict(sample=os.path.abspath(a.sample), steps=a.steps, warm=a.warm, repeat=a.repeat,
+            json.dump(dict(sample=os.path.abspath(a.sample), replicate=a.replicate, steps=a.steps, warm=a.warm, repeat=a.repeat,
                            load_before=load0, load_after=load1, results=rows, notes=notes,
                            errors={f"{k[0]}/{k[1]}": v for k, v in errors.items()}), f, indent=1)
 

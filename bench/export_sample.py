@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Export a quicksand sample (HDF5) as input data for the peer codes.
 
-    /usr/bin/python3 bench/export_sample.py SAMPLE.h5 OUTDIR [--rates 1e-4 -5e-5 -5e-5]
+    /usr/bin/python3 bench/export_sample.py SAMPLE.h5 OUTDIR [--rates 1e-4 -5e-5 -5e-5] [--replicate K]
 
 Writes into OUTDIR:
   data.lammps    LAMMPS data file, atom_style sphere (id type diameter density x y z)
@@ -26,6 +26,12 @@ rotated by Q^T: the exported state is the sample's state exactly (same overlaps,
 same fractional positions), only turned by a rotation of the order of h's
 off-diagonal terms (rotation angle printed). The UTC strain-rate axes are taken
 along the rotated frame's axes. YADE gets the unrotated h (it accepts any h).
+
+Tiles. --replicate K exports the sample tiled K x K x K (cell K h), as
+`dem bench --replicate K` tiles it (quicksand/replicate.hpp): tile (a, b, c)
+holds every sphere moved by the cell vectors h (a, b, c), with its fluctuation
+velocity and spin; the lab-frame velocities below follow from the tiled
+positions. No peer reads contact history, so none is tiled.
 
 Velocities. quicksand stores velocities as fluctuations u about the mean field
 L x. LAMMPS/LIGGGHTS (`fix deform ... remap v`) integrate lab-frame velocities
@@ -66,6 +72,16 @@ def load(path):
     if np.linalg.det(h) <= 0:
         sys.exit(f"export_sample: {path}: cell/h is not right-handed (det <= 0)")
     return h, x, r, u, w
+
+
+def replicate(h, x, r, u, w, k):
+    """The sample tiled k x k x k: tile (a, b, c) is the base moved by h (a, b, c),
+    in quicksand's tile order (a slowest); fluctuation velocities and spins copied."""
+    if k < 1:
+        sys.exit(f"export_sample: --replicate must be >= 1, got {k}")
+    offsets = np.array([(a, b, c) for a in range(k) for b in range(k) for c in range(k)], dtype=float)
+    xt = (x[None, :, :] + (offsets @ h.T)[:, None, :]).reshape(-1, 3)
+    return k * h, xt, np.tile(r, k**3), np.tile(u, (k**3, 1)), np.tile(w, (k**3, 1))
 
 
 def tsuji_alpha(e):
@@ -136,8 +152,10 @@ def write_data(path, title, box, tilt, ids, diam, x, v, w, density):
                     f"{w[i,0]:.17g} {w[i,1]:.17g} {w[i,2]:.17g}\n")
 
 
-def export(sample, outdir, rates):
+def export(sample, outdir, rates, tiles=1):
     h, x, r, u, w = load(sample)
+    if tiles != 1:
+        h, x, r, u, w = replicate(h, x, r, u, w, tiles)
     n = len(r)
     os.makedirs(outdir, exist_ok=True)
     p = derived(r)
@@ -193,7 +211,7 @@ def export(sample, outdir, rates):
             f.write(" ".join(f"{c:.17g}" for c in (*x[i], r[i], *u[i], *w[i])) + "\n")
 
     off = np.abs(h - np.diag(np.diag(h))).max() / np.abs(np.diag(h)).min()
-    p.update(sample=os.path.abspath(sample), particles=n, velocity_gradient_diag=lam,
+    p.update(sample=os.path.abspath(sample), particles=n, replicate=tiles, velocity_gradient_diag=lam,
              triclinic=triclinic, cell_offdiag_relative=off, rotation_degrees=angle,
              mean_diameter=2 * r.mean(), min_radius=r.min(), max_radius=r.max(),
              box_lo=lo.tolist(), box_hi=hi.tolist(), tilt=list(tilt))
@@ -208,8 +226,10 @@ def main():
     ap.add_argument("outdir")
     ap.add_argument("--rates", nargs=3, type=float, default=[1e-4, -5e-5, -5e-5],
                     help="principal strain rates, compression positive (1/s)")
+    ap.add_argument("--replicate", type=int, default=1, metavar="K",
+                    help="export the sample tiled K x K x K (as dem bench --replicate K)")
     a = ap.parse_args()
-    p = export(a.sample, a.outdir, a.rates)
+    p = export(a.sample, a.outdir, a.rates, a.replicate)
     print(f"export_sample: {p['particles']} spheres -> {a.outdir}  dt {p['dt']:.6g} s  "
           f"skin {p['skin']:.4g} m  cell off-diagonal {p['cell_offdiag_relative']:.2e} "
           f"({'triclinic' if p['triclinic'] else 'orthogonal'} box, rotated {p['rotation_degrees']:.2e} deg)")

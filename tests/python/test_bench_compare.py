@@ -38,3 +38,18 @@ def test_compare_reports_quicksand_on_one_and_two_threads(sample, tmp_path):
     assert rows[2]["core_to_core_ns"] > 1.0
     assert any("quicksand on 2 threads: its cores were" in n for n in result["notes"]), result["notes"]
     assert "cores were" in r.stdout
+
+
+def test_compare_runs_the_tiled_sample_when_asked(sample, tmp_path):
+    out = tmp_path / "compare.json"
+    r = subprocess.run([sys.executable, str(ROOT / "bench" / "compare.py"), "--sample", str(sample),
+                        "--replicate", "2", "--repeat", "1", "--steps", "10", "--codes", "quicksand",
+                        "--dem", str(DEM), "--workdir", str(tmp_path / "work"), "--json", str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    result = json.loads(out.read_text())
+    assert result["replicate"] == 2
+    assert [row["particles"] for row in result["results"]] == [8 * 320]
+    assert "2560 spheres (the sample tiled 2^3)" in r.stdout
+    # The peers' export is tiled the same way.
+    assert json.loads((tmp_path / "work" / "params.json").read_text())["particles"] == 2560
