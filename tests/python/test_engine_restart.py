@@ -155,16 +155,12 @@ def test_avx2_build_gives_the_baseline_bits(tmp_path):
     operations: a sample prepared and a run made by the AVX2 build equal the
     baseline build's bit for bit."""
     baseline = baseline_build()
-    prep = write_json(tmp_path / "prep.json", {
-        "particles": {"diameters": [0.28e-3, 0.29e-3, 0.30e-3], "counts": [60, 120, 60]},
-        "mean_stress": 1e5, "seed": 3, "prepare": {"compaction_friction": 0.3},
-    })
     cfg = run_config(tmp_path, steps=2000)
     outs = []
     for name, dem in (("avx2", DEM), ("baseline", baseline)):
-        sample, run = tmp_path / f"{name}_s.h5", tmp_path / f"{name}_r.h5"
-        subprocess.run([str(dem), "prepare", str(prep), "-o", str(sample), "--quiet"], check=True,
-                       capture_output=True)
+        sample = prepare_sample(tmp_path, [0.28e-3, 0.29e-3, 0.30e-3], [60, 120, 60], seed=3, dem=dem,
+                                name=f"{name}_s.h5")
+        run = tmp_path / f"{name}_r.h5"
         subprocess.run([str(dem), "run", str(cfg), "--sample", str(sample), "-o", str(run), "--quiet"],
                        check=True, capture_output=True)
         with h5py.File(sample, "r") as f:

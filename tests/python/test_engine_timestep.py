@@ -4,14 +4,12 @@ curves agree closely; once a loose sample collapses the motion is unstable
 (chaotic), so there the check allows the scatter of a 600-sphere sample."""
 import json
 import subprocess
-from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-DEM = ROOT / "build" / "bin" / "dem"
+from engine_samples import DEM, prepare_sample
 
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
@@ -32,14 +30,8 @@ def run(tmp_path, sample, fraction):
 
 
 def test_halving_the_default_timestep_keeps_the_curves(tmp_path):
-    prep = tmp_path / "prep.json"
-    prep.write_text(json.dumps({
-        "particles": {"diameters": [0.27e-3, 0.29e-3, 0.31e-3], "counts": [150, 300, 150]},
-        "mean_stress": 1e5, "seed": 11, "prepare": {"compaction_friction": 0.5},
-    }))
-    sample = tmp_path / "s.h5"
-    subprocess.run([str(DEM), "prepare", str(prep), "-o", str(sample), "--quiet"], check=True,
-                   capture_output=True)
+    sample = prepare_sample(tmp_path, [0.27e-3, 0.29e-3, 0.31e-3], [150, 300, 150], seed=11,
+                            compaction_friction=0.5)
     base, half = run(tmp_path, sample, 0.2), run(tmp_path, sample, 0.1)
     # Half the step takes twice the steps to the same strain.
     assert half["step"][-1] == pytest.approx(2 * base["step"][-1], rel=0.01)
