@@ -31,6 +31,7 @@ import os
 import re
 import resource
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -269,6 +270,7 @@ def main():
     codes = [c for c in codes if c.available()]
 
     best = {}   # (name, threads) -> result
+    every_ns = {}  # (name, threads) -> ns of every run, for the spread
     errors = {}
     for threads in a.threads:
         for rep in range(a.repeat):
@@ -281,13 +283,14 @@ def main():
                     continue
                 res["how"] = c.how
                 key = (c.name, threads)
+                every_ns.setdefault(key, []).append(res["ns"])
                 if key not in best or res["ns"] < best[key]["ns"]:
                     best[key] = res
     load1 = load_avg()
 
     print()
     print(f"{'code':<10} {'threads':>7}  {'parallel':<10} {'ns/particle-step':>16} {'steps/s':>9} "
-          f"{'x quicksand':>11} {'p0 kPa':>7} {'cpu%':>5}")
+          f"{'x quicksand':>11} {'p0 kPa':>7} {'cpu%':>5} {'median':>7} {'max':>7}")
     rows = []
     for threads in a.threads:
         ref = best.get(("quicksand", threads))
@@ -299,9 +302,12 @@ def main():
             r = best[key]
             ratio = r["ns"] / ref["ns"] if ref else float("nan")
             p0 = f"{r['p0']:.1f}" if r.get("p0") is not None else "-"
+            runs = sorted(every_ns[key])
+            median = statistics.median(runs)
             print(f"{c.name:<10} {threads:>7}  {r['how']:<10} {r['ns']:>16.1f} {r['steps_per_s']:>9.1f} "
-                  f"{ratio:>11.2f} {p0:>7} {100 * r['cpu_share']:>5.0f}")
-            rows.append(dict(code=c.name, threads=threads, **r, ratio_to_quicksand=ratio))
+                  f"{ratio:>11.2f} {p0:>7} {100 * r['cpu_share']:>5.0f} {median:>7.1f} {runs[-1]:>7.1f}")
+            rows.append(dict(code=c.name, threads=threads, **r, ratio_to_quicksand=ratio, ns_every_run=runs,
+                             ns_median=median))
     for (name, threads), r in sorted(best.items()):
         if "core_to_core_ns" in r:
             notes.append(f"{name} on {threads} threads: its cores were {r['core_to_core_ns']:.0f} ns apart in the "
@@ -312,7 +318,9 @@ def main():
     for n in notes:
         print("note: " + n)
     print(f"compare: load average {load1} after. cpu% = the run's CPU time / (wall x threads), whole process "
-          f"with start-up; well below 100 means the machine was shared and the numbers are not comparable")
+          f"with start-up; well below 100 means the machine was shared and the numbers are not comparable. "
+          f"median, max: ns/particle-step over the {a.repeat} runs (the table keeps the fastest; a wide spread "
+          f"says other work shared the machine's cores or memory meanwhile)")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(dict(sample=os.path.abspath(a.sample), replicate=a.replicate, steps=a.steps, warm=a.warm, repeat=a.repeat,

@@ -21,7 +21,7 @@ def sample(tmp_path_factory):
 def test_compare_reports_quicksand_on_one_and_two_threads(sample, tmp_path):
     out = tmp_path / "compare.json"
     r = subprocess.run([sys.executable, str(ROOT / "bench" / "compare.py"), "--sample", str(sample),
-                        "--threads", "1", "2", "--repeat", "1", "--steps", "20", "--codes", "quicksand",
+                        "--threads", "1", "2", "--repeat", "2", "--steps", "20", "--codes", "quicksand",
                         "--dem", str(DEM), "--workdir", str(tmp_path / "work"), "--json", str(out)],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
@@ -34,6 +34,10 @@ def test_compare_reports_quicksand_on_one_and_two_threads(sample, tmp_path):
         assert row["ratio_to_quicksand"] == 1.0
         # steps/s and ns per particle-step describe the same timing.
         assert row["steps_per_s"] == pytest.approx(1e9 / (row["ns"] * row["particles"]), rel=0.01)
+    # Two runs each: the row keeps the fastest, with the median of them all.
+    for row in rows.values():
+        assert len(row["ns_every_run"]) == 2 and row["ns"] == min(row["ns_every_run"])
+        assert row["ns_median"] == pytest.approx(sum(row["ns_every_run"]) / 2)
     assert "core_to_core_ns" not in rows[1]
     assert rows[2]["core_to_core_ns"] > 1.0
     assert any("quicksand on 2 threads: its cores were" in n for n in result["notes"]), result["notes"]
