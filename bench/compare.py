@@ -239,8 +239,8 @@ def main():
     a = ap.parse_args()
     if not os.path.exists(a.sample):
         sys.exit(f"compare: {a.sample} does not exist")
-    if a.replicate < 1:
-        sys.exit(f"compare: --replicate must be >= 1, got {a.replicate}")
+    if not 1 <= a.replicate <= 64:  # (dem bench's range; checked before any export is written)
+        sys.exit(f"compare: --replicate must be between 1 and 64, got {a.replicate}")
 
     wd = os.path.abspath(a.workdir or tempfile.mkdtemp(prefix="qs_compare_"))
     os.makedirs(wd, exist_ok=True)
@@ -323,8 +323,8 @@ def main():
           f"says other work shared the machine's cores or memory meanwhile)")
     if a.json:
         with open(a.json, "w") as f:
-            json.dump(dict(sample=os.path.abspath(a.sample), replicate=a.replicate, steps=a.steps, warm=a.warm, repeat=a.repeat,
-                           load_before=load0, load_after=load1, results=rows, notes=notes,
+            json.dump(dict(sample=os.path.abspath(a.sample), replicate=a.replicate, steps=a.steps, warm=a.warm,
+                           repeat=a.repeat, load_before=load0, load_after=load1, results=rows, notes=notes,
                            errors={f"{k[0]}/{k[1]}": v for k, v in errors.items()}), f, indent=1)
 
 

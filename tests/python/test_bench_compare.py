@@ -57,3 +57,14 @@ def test_compare_runs_the_tiled_sample_when_asked(sample, tmp_path):
     assert "2560 spheres (the sample tiled 2^3)" in r.stdout
     # The peers' export is tiled the same way.
     assert json.loads((tmp_path / "work" / "params.json").read_text())["particles"] == 2560
+
+
+@pytest.mark.parametrize("k", ["0", "65"])
+def test_compare_refuses_a_tiling_dem_bench_would_refuse_before_writing_anything(sample, tmp_path, k):
+    work = tmp_path / "work"
+    r = subprocess.run([sys.executable, str(ROOT / "bench" / "compare.py"), "--sample", str(sample),
+                        "--replicate", k, "--codes", "quicksand", "--dem", str(DEM), "--workdir", str(work)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0
+    assert r.stderr.strip() == f"compare: --replicate must be between 1 and 64, got {k}"
+    assert not work.exists()
