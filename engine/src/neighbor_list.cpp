@@ -15,7 +15,7 @@ long NeighborList::find(std::uint32_t i, std::uint32_t j, const ImageShift& k) c
   std::size_t lo = 0, hi = size();
   while (lo < hi) {
     const std::size_t mid = (lo + hi) / 2;
-    const bool before = first[mid] != i ? first[mid] < i : second[mid] != j ? second[mid] < j : shift[mid] < k;
+    const bool before = first[mid] != i ? first[mid] < i : PairKey{second[mid], shift[mid]} < PairKey{j, k};
     if (before)
       lo = mid + 1;
     else

@@ -13,6 +13,13 @@ from engine_samples import DEM, ROOT, prepare_sample
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
 
+def run_compare(sample, work, *args):
+    """compare.py on `sample` with quicksand alone, its workdir `work`."""
+    return subprocess.run([sys.executable, str(ROOT / "bench" / "compare.py"), "--sample", str(sample),
+                           "--codes", "quicksand", "--dem", str(DEM), "--workdir", str(work), *args],
+                          capture_output=True, text=True, timeout=300)
+
+
 @pytest.fixture(scope="module")
 def sample(tmp_path_factory):
     return prepare_sample(tmp_path_factory.mktemp("sample"), [0.28e-3, 0.29e-3, 0.30e-3], [80, 160, 80], seed=7)
@@ -20,10 +27,8 @@ def sample(tmp_path_factory):
 
 def test_compare_reports_quicksand_on_one_and_two_threads(sample, tmp_path):
     out = tmp_path / "compare.json"
-    r = subprocess.run([sys.executable, str(ROOT / "bench" / "compare.py"), "--sample", str(sample),
-                        "--threads", "1", "2", "--repeat", "2", "--steps", "20", "--codes", "quicksand",
-                        "--dem", str(DEM), "--workdir", str(tmp_path / "work"), "--json", str(out)],
-                       capture_output=True, text=True, timeout=300)
+    r = run_compare(sample, tmp_path / "work", "--threads", "1", "2", "--repeat", "2", "--steps", "20",
+                    "--json", str(out))
     assert r.returncode == 0, r.stdout + r.stderr
     result = json.loads(out.read_text())
     rows = {row["threads"]: row for row in result["results"] if row["code"] == "quicksand"}
@@ -46,10 +51,8 @@ def test_compare_reports_quicksand_on_one_and_two_threads(sample, tmp_path):
 
 def test_compare_runs_the_tiled_sample_when_asked(sample, tmp_path):
     out = tmp_path / "compare.json"
-    r = subprocess.run([sys.executable, str(ROOT / "bench" / "compare.py"), "--sample", str(sample),
-                        "--replicate", "2", "--repeat", "1", "--steps", "10", "--codes", "quicksand",
-                        "--dem", str(DEM), "--workdir", str(tmp_path / "work"), "--json", str(out)],
-                       capture_output=True, text=True, timeout=300)
+    r = run_compare(sample, tmp_path / "work", "--replicate", "2", "--repeat", "1", "--steps", "10",
+                    "--json", str(out))
     assert r.returncode == 0, r.stdout + r.stderr
     result = json.loads(out.read_text())
     assert result["replicate"] == 2
@@ -62,9 +65,7 @@ def test_compare_runs_the_tiled_sample_when_asked(sample, tmp_path):
 @pytest.mark.parametrize("k", ["0", "65"])
 def test_compare_refuses_a_tiling_dem_bench_would_refuse_before_writing_anything(sample, tmp_path, k):
     work = tmp_path / "work"
-    r = subprocess.run([sys.executable, str(ROOT / "bench" / "compare.py"), "--sample", str(sample),
-                        "--replicate", k, "--codes", "quicksand", "--dem", str(DEM), "--workdir", str(work)],
-                       capture_output=True, text=True, timeout=60)
+    r = run_compare(sample, work, "--replicate", k)
     assert r.returncode != 0
     assert r.stderr.strip() == f"compare: --replicate must be between 1 and 64, got {k}"
     assert not work.exists()
