@@ -17,7 +17,7 @@ const char* kUsage =
     "quicksand DEM engine\n"
     "usage:\n"
     "  dem prepare CONFIG.json -o SAMPLE.h5 [--threads N] [--quiet]\n"
-    "  dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume] [--quiet]\n"
+    "  dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume | --resume-if-matching] [--quiet]\n"
     "  dem info FILE.h5\n"
     "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW]\n"
     "  dem --version\n"
@@ -31,11 +31,16 @@ const char* kPrepareHelp =
     "  stored in /calibration of the sample file.\n";
 
 const char* kRunHelp =
-    "dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume] [--quiet]\n"
+    "dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume | --resume-if-matching] [--quiet]\n"
     "  Runs one loading (control, stop criterion, output schedule) from a sample\n"
     "  (a sample file, or a run file whose /final group is used). Writes a\n"
     "  checkpoint OUT.h5.checkpoint periodically and on SIGINT/SIGTERM;\n"
-    "  --resume continues from it bit-identically.\n";
+    "  --resume continues from it bit-identically (a checkpoint of another\n"
+    "  config or sample is an error); --resume-if-matching continues from it\n"
+    "  when it is this run's and otherwise starts from the sample (what the\n"
+    "  workflow uses). A periodic checkpoint that cannot be written (a full\n"
+    "  disk) keeps the previous one and the run goes on. An output that is one\n"
+    "  of the inputs (same path, symlink or hard link) is refused.\n";
 
 const char* kInfoHelp = "dem info FILE.h5\n  Prints what a sample, run or checkpoint file holds.\n";
 
@@ -62,7 +67,7 @@ struct Args {
   std::optional<int> threads;
   std::int64_t steps = 2000;
   int replicate = 1;
-  bool resume = false, quiet = false, help = false;
+  bool resume = false, resume_if_matching = false, quiet = false, help = false;
 };
 
 int parse_int(const std::string& flag, const std::string& v, long long lo, long long hi) {
@@ -89,6 +94,7 @@ Args parse(int argc, char** argv, int first) {
     else if (s == "--replicate") a.replicate = parse_int(s, value(), 1, 64);
     else if (s == "--tangential") a.tangential = value();
     else if (s == "--resume") a.resume = true;
+    else if (s == "--resume-if-matching") a.resume_if_matching = true;
     else if (s == "--quiet" || s == "-q") a.quiet = true;
     else if (!s.empty() && s[0] == '-') throw qs::Error("unknown option " + s);
     else a.positional.push_back(s);
@@ -122,8 +128,9 @@ int dispatch(int argc, char** argv) {
   if (cmd == "run") {
     if (a.help) return std::fputs(kRunHelp, stdout), 0;
     need(a.positional.size() == 1 && !a.output.empty() && (!a.sample.empty() || a.resume), kRunHelp);
+    if (a.resume && a.resume_if_matching) throw qs::Error("--resume and --resume-if-matching are exclusive");
     qs::install_stop_signals();
-    qs::RunOptions o{a.positional[0], a.sample, a.output, a.threads, a.resume, a.quiet};
+    qs::RunOptions o{a.positional[0], a.sample, a.output, a.threads, a.resume, a.resume_if_matching, a.quiet};
     return qs::run_command(o);
   }
   if (cmd == "info") {

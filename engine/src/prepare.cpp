@@ -215,7 +215,8 @@ int prepare_command(const std::string& config_path, const std::string& output_pa
                     bool quiet) {
   const PrepareConfig c = read_prepare_config(config_path);
   omp_set_num_threads(threads.value_or(c.engine.threads));
-  AtomicFile out(output_path);  // checks the directory before any work
+  check_output_directory(output_path);  // before any work
+  require_not_an_input(output_path, config_path, "the config");
   const auto start = std::chrono::steady_clock::now();
   PrepareResult r = prepare_sample(c, quiet);
   const PrepareTrial& chosen = r.trials[r.chosen];
@@ -223,8 +224,8 @@ int prepare_command(const std::string& config_path, const std::string& output_pa
     std::fprintf(stderr, "dem prepare: warning: the chosen trial did not meet the convergence criteria\n");
   r.system.step = 0;
   r.system.time = 0.0;
+  h5::MemoryFile file;
   {
-    h5::Handle file = h5::create_file(out.temp_path());
     write_state(file, r.system, c.text);
     h5::Handle g = h5::create_group(file, "calibration");
     const std::size_t n = r.trials.size();
@@ -259,7 +260,7 @@ int prepare_command(const std::string& config_path, const std::string& output_pa
     h5::write_attr(file, "prepare_seconds",
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
-  out.commit();
+  write_file_atomically(output_path, file.bytes());
   return 0;
 }
 

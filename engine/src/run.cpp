@@ -86,6 +86,7 @@ struct RunProgress {
   double next_output = 0.0;
   int servo_good_steps = 0;
   double wall_seconds = 0.0;
+  std::uint64_t sample_digest = 0;  // of the state the run started from
 };
 
 void check_sane(const Observables& o, const System& s, const GuardSettings& guards) {
@@ -108,9 +109,8 @@ void check_sane(const Observables& o, const System& s, const GuardSettings& guar
 void write_run_like(const std::string& path, const System& s, const Series& series,
                     const std::vector<Snapshot>& snapshots, const RunConfig& cfg, int threads, double wall,
                     const RunProgress* progress) {
-  AtomicFile out(path);
+  h5::MemoryFile file;
   {
-    h5::Handle file = h5::create_file(out.temp_path());
     h5::write_attr(file, "config", cfg.text);
     h5::write_attr(file, "engine_version", std::string(engine_version()));
     h5::write_attr(file, "threads", static_cast<std::int64_t>(threads));
@@ -134,9 +134,24 @@ void write_run_like(const std::string& path, const System& s, const Series& seri
       h5::write_mat3(g, "h_reference", progress->h_reference);
       h5::write_attr(g, "next_output", progress->next_output);
       h5::write_attr(g, "servo_good_steps", static_cast<std::int64_t>(progress->servo_good_steps));
+      h5::write_attr(g, "sample_digest", static_cast<std::int64_t>(progress->sample_digest));
     }
   }
-  out.commit();
+  write_file_atomically(path, file.bytes());
+}
+
+// Why a checkpoint is not this run's (another config, or another starting
+// sample when one is given), or nothing when it is.
+std::optional<std::string> other_runs_checkpoint(const std::string& checkpoint, const RunConfig& cfg,
+                                                 const std::string& sample_path) {
+  h5::Handle file = h5::open_file(checkpoint);
+  if (h5::read_attr_string(file, "config") != cfg.text) return checkpoint + " was written with a different config";
+  h5::Handle rg = h5::open_group(file, "resume");
+  if (!h5::has_attr(rg, "sample_digest")) return checkpoint + " was written by an older engine";
+  if (!sample_path.empty() && static_cast<std::uint64_t>(h5::read_attr_int(rg, "sample_digest")) !=
+                                  state_digest(load_sample(sample_path, cfg.engine)))
+    return checkpoint + " was written from another sample than " + sample_path;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -162,18 +177,32 @@ int run_command(const RunOptions& opt) {
   const int threads = opt.threads.value_or(cfg.engine.threads);
   omp_set_num_threads(threads);
   const std::string checkpoint = opt.output_path + ".checkpoint";
+  // Before any work: an output never overwrites an input.
+  check_output_directory(opt.output_path);
+  for (const std::string& out : {opt.output_path, checkpoint}) {
+    require_not_an_input(out, opt.config_path, "the config");
+    if (!opt.sample_path.empty()) require_not_an_input(out, opt.sample_path, "the sample");
+    remove_stale_temporaries(out);
+  }
 
   System sys;
   Series series;
   std::vector<Snapshot> snapshots;
   RunProgress rp;
   Mat3 h_start;
-  const bool resuming = opt.resume && std::filesystem::exists(checkpoint);
+  bool resuming = false;
+  if ((opt.resume || opt.resume_if_matching) && std::filesystem::exists(checkpoint)) {
+    const std::optional<std::string> other = other_runs_checkpoint(checkpoint, cfg, opt.sample_path);
+    if (!other)
+      resuming = true;
+    else if (opt.resume)
+      throw Error("resume: " + *other + " (delete it to start the run over)");
+    else
+      std::fprintf(stderr, "dem run: %s; starting from the sample\n", other->c_str());
+  }
   if (resuming) {
     sys = load_sample(checkpoint, cfg.engine);
     h5::Handle file = h5::open_file(checkpoint);
-    if (h5::read_attr_string(file, "config") != cfg.text)
-      throw Error("resume: " + checkpoint + " was written with a different config");
     h5::Handle sg = h5::open_group(file, "series");
     series.read(sg);
     if (h5::exists(file, "snapshots")) {
@@ -189,6 +218,7 @@ int run_command(const RunOptions& opt) {
     rp.h_reference = h5::read_mat3(rg, "h_reference");
     rp.next_output = h5::read_attr_double(rg, "next_output");
     rp.servo_good_steps = static_cast<int>(h5::read_attr_int(rg, "servo_good_steps"));
+    rp.sample_digest = static_cast<std::uint64_t>(h5::read_attr_int(rg, "sample_digest"));
     rp.wall_seconds = h5::read_attr_double(file, "wall_seconds");
     h_start = rp.h_reference;
   } else {
@@ -197,6 +227,7 @@ int run_command(const RunOptions& opt) {
     sys.step = 0;
     sys.time = 0.0;
     rp.h_reference = sys.cell.h();
+    rp.sample_digest = state_digest(sys);
     h_start = sys.cell.h();
   }
 
@@ -288,7 +319,17 @@ int run_command(const RunOptions& opt) {
       progress.update(sys.step, eps_dev, o.p, o.q, o.coord.RF, fraction);
     }
     if (checkpoint_after) {
-      save_checkpoint();
+      // A periodic checkpoint that cannot be written (a full disk) keeps the
+      // previous one and the run goes on: its state is still in memory, and
+      // space freed meanwhile lets the next checkpoint or the output through.
+      try {
+        save_checkpoint();
+      } catch (const Error& e) {
+        progress.finish();
+        std::fprintf(stderr, "dem run: warning: checkpoint not written at step %llu (%s); %s; the run goes on\n",
+                     static_cast<unsigned long long>(sys.step), e.what(),
+                     std::filesystem::exists(checkpoint) ? "the previous checkpoint is kept" : "no checkpoint yet");
+      }
       last_checkpoint = progress.elapsed_seconds();
     }
   }
@@ -298,7 +339,14 @@ int run_command(const RunOptions& opt) {
     series.append(o);
   }
   progress.finish();
-  write_run_like(opt.output_path, sys, series, snapshots, cfg, threads, rp.wall_seconds + progress.elapsed_seconds(), nullptr);
+  try {
+    write_run_like(opt.output_path, sys, series, snapshots, cfg, threads, rp.wall_seconds + progress.elapsed_seconds(),
+                   nullptr);
+  } catch (const Error& e) {
+    if (!std::filesystem::exists(checkpoint)) throw;
+    throw Error(std::string(e.what()) + "; the checkpoint " + checkpoint +
+                " is kept: free space and continue with --resume");
+  }
   std::remove(checkpoint.c_str());
   return 0;
 }

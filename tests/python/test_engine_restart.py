@@ -132,6 +132,59 @@ def test_resume_refuses_a_different_config(sample, tmp_path):
     assert len(r.stderr.strip().splitlines()) == 1
 
 
+def interrupted(cfg, sample, out):
+    """A run of cfg stopped by SIGINT: its checkpoint."""
+    proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out),
+                             "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    proc.wait(timeout=60)
+    checkpoint = Path(str(out) + ".checkpoint")
+    assert checkpoint.exists()
+    return checkpoint
+
+
+def test_a_checkpoint_of_another_sample_is_refused_or_replaced(sample, tmp_path):
+    """--resume refuses a checkpoint made from another sample; the workflow's
+    --resume-if-matching starts over from the sample given and ends as a
+    fresh run does."""
+    other_sample = prepare_sample(tmp_path, [0.28e-3, 0.30e-3], [100, 100], seed=8, name="other.h5")
+    cfg = run_config(tmp_path, steps=200000, checkpoint_seconds=0.0)
+    out = tmp_path / "o.h5"
+    interrupted(cfg, other_sample, out)
+    r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--resume"],
+                       capture_output=True, text=True)
+    assert r.returncode == 1 and "another sample" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    short = run_config(tmp_path / "..", steps=300)
+    fresh = tmp_path / "fresh.h5"
+    subprocess.run([str(DEM), "run", str(short), "--sample", str(sample), "-o", str(fresh), "--quiet"],
+                   check=True, capture_output=True)
+    for stale_cfg, stale_sample in ((cfg, other_sample), (cfg, sample)):  # another sample; another config
+        interrupted(stale_cfg, stale_sample, out)
+        r = subprocess.run([str(DEM), "run", str(short), "--sample", str(sample), "-o", str(out),
+                            "--resume-if-matching", "--quiet"], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        assert "starting from the sample" in r.stderr
+        for a, b in zip(read_all(fresh), read_all(out)):
+            assert_bit_identical(a, b)
+
+
+def test_resume_if_matching_continues_its_own_checkpoint(sample, tmp_path):
+    cfg = run_config(tmp_path, steps=100000, checkpoint_seconds=0.0)
+    reference = tmp_path / "ref.h5"
+    subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(reference), "--quiet"],
+                   check=True, capture_output=True)
+    out = tmp_path / "o.h5"
+    checkpoint = interrupted(cfg, sample, out)
+    with h5py.File(checkpoint, "r") as f:
+        assert 0 < int(f["final"].attrs["step"]) < 100000
+    r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out),
+                        "--resume-if-matching", "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0 and "starting from the sample" not in r.stderr, r.stderr
+    for a, b in zip(read_all(reference), read_all(out)):
+        assert_bit_identical(a, b)
+
+
 def baseline_build():
     """The engine built for the x86-64 baseline (no AVX2), next to build/."""
     out = ROOT / "build-baseline"

@@ -36,5 +36,8 @@ rule shear:
         "Shearing sample n={wildcards.porosity} along {wildcards.path} to "
         f"eps_dev={config['eps_dev_end']:g} -> {{output}}; progress in {{log}}"
     shell:
+        # A run stopped part-way (a kill, a full disk) continues from its
+        # checkpoint when the job is run again; a checkpoint of other inputs
+        # is replaced.
         "{input.dem} run {input.cfg} --sample {input.sample} -o {output}"
-        " --threads {threads} > {log} 2>&1"
+        " --threads {threads} --resume-if-matching > {log} 2>&1"

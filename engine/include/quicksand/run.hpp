@@ -13,7 +13,8 @@ namespace qs {
 struct RunOptions {
   std::string config_path, sample_path, output_path;
   std::optional<int> threads;
-  bool resume = false;
+  bool resume = false;              // from the checkpoint; one of another run is an error
+  bool resume_if_matching = false;  // from the checkpoint if it is this run's, else from the sample
   bool quiet = false;
 };
 

@@ -195,6 +195,25 @@ Handle::~Handle() {
   if (id_ >= 0 && close_) close_(id_);
 }
 
+MemoryFile::MemoryFile() {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  // Grown in 8 MiB steps; no backing store: the image is all there is.
+  if (fapl.id() < 0 || H5Pset_fapl_core(fapl, std::size_t(8) << 20, 0) < 0)
+    throw Error("hdf5: cannot set up an in-memory file");
+  file_ = Handle(H5Fcreate("quicksand-memory-file", H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
+  if (file_.id() < 0) throw Error("hdf5: cannot create an in-memory file");
+}
+
+std::vector<unsigned char> MemoryFile::bytes() const {
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "cannot flush an in-memory file");
+  const ssize_t size = H5Fget_file_image(file_, nullptr, 0);
+  if (size < 0) throw Error("hdf5: cannot size an in-memory file");
+  std::vector<unsigned char> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(file_, image.data(), image.size()) != size)
+    throw Error("hdf5: cannot copy an in-memory file");
+  return image;
+}
+
 Handle create_file(const std::string& path) {
   Handle f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (f.id() < 0) throw Error("cannot create file " + path);

@@ -264,4 +264,18 @@ System load_sample(const std::string& path, const EngineSettings& engine) {
   return s;
 }
 
+std::uint64_t state_digest(const System& s) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a, 64 bits
+  const auto add = [&](const void* data, std::size_t bytes) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    for (std::size_t k = 0; k < bytes; ++k) h = (h ^ b[k]) * 1099511628211ULL;
+  };
+  add(s.cell.h().data(), 9 * sizeof(double));
+  const Particles& p = s.particles;
+  add(p.radius.data(), p.size() * sizeof(double));
+  for (const std::vector<Vec3>* v : {&p.s, &p.u, &p.omega})
+    for (const Vec3& x : *v) add(x.data(), 3 * sizeof(double));
+  return h;
+}
+
 }  // namespace qs

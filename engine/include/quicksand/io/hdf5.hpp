@@ -29,7 +29,22 @@ class Handle {
   herr_t (*close_)(hid_t) = nullptr;
 };
 
-Handle create_file(const std::string& path);  // truncates
+// A new file held in memory (HDF5's core driver without a backing store):
+// writing into it never touches the disk, so it cannot fail for want of
+// space; bytes() is the finished file, for write_file_atomically
+// (io/atomic_file.hpp), which checks every system call.
+class MemoryFile {
+ public:
+  MemoryFile();
+  hid_t id() const { return file_.id(); }
+  operator hid_t() const { return file_.id(); }
+  std::vector<unsigned char> bytes() const;  // flushed, complete
+
+ private:
+  Handle file_;
+};
+
+Handle create_file(const std::string& path);  // truncates (tests that craft files)
 Handle open_file(const std::string& path);    // read-only
 Handle create_group(hid_t parent, const std::string& name);
 Handle open_group(hid_t parent, const std::string& name);

@@ -4,6 +4,7 @@
 // docs/file_formats.md; the minimum a hand-made sample needs is /cell/h,
 // /particles/position and /particles/radius.
 #pragma once
+#include <cstdint>
 #include <string>
 
 #include "quicksand/io/hdf5.hpp"
@@ -23,5 +24,9 @@ bool read_state(hid_t group, System& s);
 // Loads a sample file or, for a run file, its /final group, into a ready
 // system with the engine settings of a config.
 System load_sample(const std::string& path, const EngineSettings& engine);
+
+// A fingerprint of a packing (cell, radii, positions, velocities, spins):
+// which sample a checkpoint's run started from.
+std::uint64_t state_digest(const System& s);
 
 }  // namespace qs
