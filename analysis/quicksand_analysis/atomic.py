@@ -27,11 +27,27 @@ def atomic_path(final_path):
     os.chmod(tmp, 0o666 & ~_umask())       # mkstemp makes 0600; outputs are ordinary files
     try:
         yield tmp
+        _sync(tmp)
         os.replace(tmp, final_path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            # One line naming the output and the cause (h5py's messages span
+            # lines and name the temporary).
+            cause = os.strerror(exc.errno) if exc.errno else str(exc).splitlines()[0]
+            raise OSError(exc.errno, cause, final_path) from None
         raise
+
+
+def _sync(path):
+    """The file's data on the device before it takes the final name (a full
+    disk can show only here)."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 def _umask():

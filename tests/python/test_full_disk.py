@@ -204,3 +204,22 @@ def test_an_output_that_is_an_input_is_refused(sample, tmp_path, how):
         assert len(r.stderr.strip().splitlines()) == 1 and f"is {victim}" in r.stderr, r.stderr
     assert own.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == listing
+
+
+@needs_root
+@pytest.mark.parametrize("command", ["onsets", "figures"])
+def test_analysis_outputs_onto_a_full_disk_fail_cleanly(paper_files, tmpfs, command):
+    """The analysis package's outputs (here the onset table and the figures)
+    on a full disk: exit 2, one line naming the output and the cause, no
+    partial file."""
+    full = tmpfs("4k")
+    target = full.path / ("onsets.csv" if command == "onsets" else "figures")
+    args = ["-o", str(target)] if command == "onsets" else ["--outdir", str(target)]
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[2] / "analysis"))
+    r = subprocess.run(["/usr/bin/python3", "-m", "quicksand_analysis", command, *paper_files, *args],
+                       capture_output=True, text=True, env=env)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "No space left on device" in lines[0] and str(full.path) in lines[0], r.stderr
+    leftover = [p for p in full.path.rglob("*") if p.is_file()]
+    assert leftover == [], leftover
