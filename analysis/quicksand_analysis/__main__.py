@@ -7,12 +7,13 @@ Subcommands::
   report RUN.h5 [RUN.h5 ...] [--onsets onsets.csv] --claims paper/claims.yaml
          --figures DIR --md paper/report.md --html paper/report.html [--smooth W]
   check-order onsets.csv
+  same-results DIR_A DIR_B [--under samples runs ...]
   xdmf RUN.h5 [-o RUN.xdmf] [--time eps_dev|time]
   force-chains RUN.h5 [--snapshot K ... | --at start|rf_min|end ...] -o PNG
          [--slice-axis y] [--slice-width 2] [--smooth W]
 
-Exit codes: 0 success; 1 check-order found a violation (one line on stderr
-naming the pair); 2 bad input (one line on stderr, no traceback); 3 internal
+Exit codes: 0 success; 1 check-order found a violation, or same-results a
+difference (one line on stderr naming it); 2 bad input (one line on stderr, no traceback); 3 internal
 error (one line; set QUICKSAND_DEBUG=1 for the traceback). Every output is
 written atomically.
 """
@@ -105,6 +106,18 @@ def cmd_check_order(args):
     return 0
 
 
+def cmd_same_results(args):
+    from .same_results import differences
+
+    found = differences(args.dir_a, args.dir_b, args.under)
+    if found:
+        extra = f" (+{len(found) - 1} more)" if len(found) > 1 else ""
+        print(f"{PROG}: same-results: {found[0]}{extra}", file=sys.stderr)
+        return 1
+    print(f"{args.dir_a} and {args.dir_b}: the same results")
+    return 0
+
+
 def cmd_xdmf(args):
     from .xdmf import write_xdmf
 
@@ -168,6 +181,16 @@ def build_parser():
     p = sub.add_parser("check-order", help="exit 1 unless RF<1 onsets are ordered by porosity")
     p.add_argument("onsets", metavar="onsets.csv")
     p.set_defaults(func=cmd_check_order)
+
+    from .same_results import DEFAULT_UNDER
+    p = sub.add_parser("same-results", help="exit 1 unless two results directories hold the same "
+                                            "samples, runs and tables (wall-clock fields aside)")
+    p.add_argument("dir_a", metavar="DIR_A")
+    p.add_argument("dir_b", metavar="DIR_B")
+    p.add_argument("--under", nargs="+", default=list(DEFAULT_UNDER), metavar="SUBDIR",
+                   help=f"subdirectories compared (default: {' '.join(DEFAULT_UNDER)}; "
+                        "onsets.csv at the top is compared too)")
+    p.set_defaults(func=cmd_same_results)
 
     p = sub.add_parser("xdmf", help="XDMF sidecar of a run file's snapshots (for ParaView)")
     p.add_argument("run", metavar="RUN.h5")
