@@ -10,44 +10,57 @@
 
 namespace qs {
 
-std::size_t calibrate_compaction_friction(double target, const PrepareSettings& settings, double friction_max,
-                                          const std::function<double(double)>& run_trial) {
+TrialPorosity trial_porosity(double sample, bool arrested, double target, double aim_offset) {
+  return {sample, arrested ? std::min(sample, target) - aim_offset : sample};
+}
+
+std::size_t calibrate_compaction_friction(double target, double aim_offset, const PrepareSettings& settings,
+                                          double friction_max,
+                                          const std::function<TrialPorosity(double)>& run_trial) {
   const double tol = settings.porosity_tolerance;
-  std::vector<double> tried, porosities;
+  // The search inverts the curve at the aim; the samples are judged at the target.
+  const double aim = target - aim_offset;
+  std::vector<double> tried, samples, curve;
   auto run = [&](double mu) {
+    const TrialPorosity t = run_trial(mu);
     tried.push_back(mu);
-    porosities.push_back(run_trial(mu));
-    return porosities.back();
+    samples.push_back(t.sample);
+    curve.push_back(t.curve);
+    return t.curve;
   };
   auto best_index = [&]() {
     std::size_t best = 0;
-    for (std::size_t k = 1; k < porosities.size(); ++k)
-      if (std::abs(porosities[k] - target) < std::abs(porosities[best] - target)) best = k;
+    for (std::size_t k = 1; k < samples.size(); ++k)
+      if (std::abs(samples[k] - target) < std::abs(samples[best] - target)) best = k;
     return best;
   };
-  // Porosity grows with the compaction friction. Secant steps from a first
-  // guess; once the target is bracketed, regula falsi (Illinois variant).
-  const double lo_bound = settings.friction_min, hi_bound = friction_max;
-  std::optional<std::pair<double, double>> below, above;  // (mu, n) on each side of the target
-  auto record = [&](double mu, double n) {
-    if (n < target && (!below || mu > below->first)) below = std::make_pair(mu, n);
-    if (n >= target && (!above || mu < above->first)) above = std::make_pair(mu, n);
+  auto closest_to_aim = [&]() {
+    double gap = std::abs(curve[0] - aim);
+    for (double n : curve) gap = std::min(gap, std::abs(n - aim));
+    return gap;
   };
-  const auto& prior = settings.prior;
-  // The prior curve, inverted at the target, and its slope there.
+  // Porosity grows with the compaction friction. Secant steps from a first
+  // guess; once the aim is bracketed, regula falsi (Illinois variant).
+  const double lo_bound = settings.friction_min, hi_bound = friction_max;
+  std::optional<std::pair<double, double>> below, above;  // (mu, n) on each side of the aim
+  auto record = [&](double mu, double n) {
+    if (n < aim && (!below || mu > below->first)) below = std::make_pair(mu, n);
+    if (n >= aim && (!above || mu < above->first)) above = std::make_pair(mu, n);
+  };
+  const auto& prior = settings.prior_curve();
+  // The prior curve, inverted at the aim, and its slope there.
   std::size_t k = 1;
-  while (k + 1 < prior.size() && prior[k].second < target) ++k;
+  while (k + 1 < prior.size() && prior[k].second < aim) ++k;
   double slope = (prior[k].second - prior[k - 1].second) / (prior[k].first - prior[k - 1].first);
-  double mu = std::clamp(prior[k - 1].first + (target - prior[k - 1].second) / slope, lo_bound, hi_bound);
+  double mu = std::clamp(prior[k - 1].first + (aim - prior[k - 1].second) / slope, lo_bound, hi_bound);
   double n = run(mu);
   record(mu, n);
   int stale_side = 0;
   int stalls = 0;
-  while (std::abs(porosities[best_index()] - target) > tol &&
-         static_cast<int>(porosities.size()) < settings.max_trials) {
+  while (std::abs(samples[best_index()] - target) > tol && static_cast<int>(samples.size()) < settings.max_trials) {
     double next;
     if (below && above) {
-      double f_lo = below->second - target, f_hi = above->second - target;
+      double f_lo = below->second - aim, f_hi = above->second - aim;
       if (stale_side == -1) f_lo *= 0.5;
       if (stale_side == +1) f_hi *= 0.5;
       next = below->first - f_lo * (above->first - below->first) / (f_hi - f_lo);
@@ -56,33 +69,33 @@ std::size_t calibrate_compaction_friction(double target, const PrepareSettings& 
       const double margin = 0.05 * (hi - lo);
       next = std::clamp(next, lo + margin, hi - margin);
     } else {
-      if ((n < target && mu >= hi_bound) || (n >= target && mu <= lo_bound)) {
+      if ((n < aim && mu >= hi_bound) || (n >= aim && mu <= lo_bound)) {
         char msg[256];
         std::snprintf(msg, sizeof msg,
                       "prepare: target_porosity %.4f is not reachable: compaction friction %.3f gives %.4f "
                       "(reachable range lies %s; widen prepare.friction_min/friction_max)",
-                      target, mu, n, n < target ? "below it" : "above it");
+                      target, mu, n, n < aim ? "below it" : "above it");
         throw Error(msg);
       }
-      next = std::clamp(mu + (target - n) / slope, lo_bound, hi_bound);
+      next = std::clamp(mu + (aim - n) / slope, lo_bound, hi_bound);
     }
     // The same mu_c again would give the same sample (the gas is seeded):
     // the search has resolved mu_c as far as the scatter allows.
     if (std::any_of(tried.begin(), tried.end(), [&](double t) { return std::abs(t - next) < 1e-4; })) break;
-    const double best_gap = std::abs(porosities[best_index()] - target);
+    const double best_gap = closest_to_aim();
     const bool was_bracketed = below && above;
     const double n_next = run(next);
     record(next, n_next);
-    // Outside a bracket, a trial that gets no closer to the target than the
+    // Outside a bracket, a trial that gets no closer to the aim than the
     // best one means the porosity has saturated in mu_c (frictional packings
     // cannot be made arbitrarily loose): twice in a row, the target is out of
-    // reach. A trial that lands on the other side of the target brackets it
+    // reach. A trial that lands on the other side of the aim brackets it
     // instead, however far it lands (the porosity of one compaction scatters
     // by ~0.002 at 3600 spheres: mu_c 0.231 once gave a looser sample than 0.25).
     if (!(below && above)) {
-      stalls = std::abs(n_next - target) >= best_gap ? stalls + 1 : 0;
+      stalls = std::abs(n_next - aim) >= best_gap ? stalls + 1 : 0;
       if (stalls >= 2) {
-        const auto [n_min, n_max] = std::minmax_element(porosities.begin(), porosities.end());
+        const auto [n_min, n_max] = std::minmax_element(samples.begin(), samples.end());
         char msg[320];
         std::snprintf(msg, sizeof msg,
                       "prepare: target_porosity %.4f is not reachable: the porosity saturates in the compaction "
@@ -93,15 +106,15 @@ std::size_t calibrate_compaction_friction(double target, const PrepareSettings& 
       const double s_est = (n_next - n) / (next - mu);
       if (s_est > 0.0) slope = s_est;
     }
-    if (was_bracketed) stale_side = (n_next < target) ? +1 : -1;
+    if (was_bracketed) stale_side = (n_next < aim) ? +1 : -1;
     mu = next;
     n = n_next;
   }
   const std::size_t chosen = best_index();
-  if (std::abs(porosities[chosen] - target) > 2.0 * tol)
+  if (std::abs(samples[chosen] - target) > 2.0 * tol)
     throw Error("prepare: porosity calibration did not reach " + std::to_string(target) + " within " +
-                std::to_string(2.0 * tol) + " in " + std::to_string(porosities.size()) +
-                " trials (best " + std::to_string(porosities[chosen]) + "); raise prepare.max_trials");
+                std::to_string(2.0 * tol) + " in " + std::to_string(samples.size()) + " trials (best " +
+                std::to_string(samples[chosen]) + "); raise prepare.max_trials");
   return chosen;
 }
 

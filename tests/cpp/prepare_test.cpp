@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "quicksand/measure/observables.hpp"
@@ -79,6 +80,7 @@ TEST(Prepare, ConvergesWithItsResultsStoredWhateverTheHold) {
   auto c = small_config(50);
   c.prepare.compaction_friction = 0.3;
   c.prepare.servo.update_every = 4;
+  c.prepare.servo.gain *= 4.0 / 10.0;  // (the same correction per step as the default's)
   c.prepare.servo.hold_steps = 37;
   const qs::PrepareResult r = qs::prepare_sample(c, true);
   ASSERT_EQ(r.trials.size(), 1u);
@@ -87,13 +89,71 @@ TEST(Prepare, ConvergesWithItsResultsStoredWhateverTheHold) {
   EXPECT_NEAR(qs::mean_stress(qs::principal_values(qs::contact_stress(r.system))), 1e5, 1e3);
 }
 
-TEST(Prepare, PorosityTargetIsReachedWithinTolerance) {
+TEST(Prepare, ConvergedPorosityTargetIsReachedWithinTolerance) {
   auto c = small_config(50);
+  c.prepare.protocol = qs::CompactionEnd::converged;
   c.target_porosity = 0.415;
   c.prepare.porosity_tolerance = 0.002;
   const qs::PrepareResult r = qs::prepare_sample(c, true);
   EXPECT_NEAR(qs::porosity(r.system), 0.415, 0.002);
   EXPECT_NEAR(r.trials[r.chosen].porosity, qs::porosity(r.system), 1e-12);
+}
+
+// The quasi-static criteria of a prepared sample, written out here from
+// their definitions: mean stress within 1 % of the target, principal
+// stresses within 2 % of each other, unbalanced force below the servo's
+// tolerance, kinetic energy below 1e-3 of the elastic energy, and while the
+// packing carries a tenth of the target or more, the inertial number no
+// larger than the compaction servo's rate cap allows there (each of the
+// six strain-rate components at most max_rate, so |sym L| <= 3 max_rate):
+// I <= 3 max_rate d_mean sqrt(rho / (0.1 p)).
+void expect_quasi_static(const qs::PrepareConfig& c, const qs::PrepareResult& r) {
+  const qs::PrepareTrial& t = r.trials[r.chosen];
+  const qs::Vec3 s = qs::principal_values(qs::contact_stress(r.system));
+  EXPECT_NEAR(qs::mean_stress(s), c.mean_stress, 0.01 * c.mean_stress);
+  EXPECT_LT((s[0] - s[2]) / qs::mean_stress(s), 0.02);
+  EXPECT_LT(qs::unbalanced_force(r.system), c.prepare.servo.unbalanced_tolerance);
+  EXPECT_LT(r.system.kinetic_energy() / r.system.elastic_energy(), 1e-3);
+  const qs::Particles& p = r.system.particles;
+  double d_mean = 0.0;
+  for (double radius : p.radius) d_mean += 2.0 * radius / static_cast<double>(p.size());
+  const double rho = c.engine.material.density * c.engine.material.density_scaling;
+  const double bound = 3.0 * c.prepare.servo.max_rate * d_mean * std::sqrt(rho / (0.1 * c.mean_stress));
+  EXPECT_GT(t.max_inertial_number, 0.0);
+  EXPECT_LE(t.max_inertial_number, bound * (1 + 1e-9));
+  EXPECT_TRUE(t.converged);
+}
+
+TEST(Prepare, AnArrestedCompactionStopsAtTheTargetPorosity) {
+  // mu_c fixed so that the target lies between where the packing is loaded
+  // and where it would converge: the compaction stops on the target, far
+  // inside the tolerance, and the sample is quasi-static.
+  auto c = small_config(50);
+  c.prepare.compaction_friction = 0.3;
+  c.prepare.protocol = qs::CompactionEnd::converged;
+  const qs::PrepareResult free_run = qs::prepare_sample(c, true);
+  const qs::PrepareTrial& f = free_run.trials[0];
+  ASSERT_GT(f.load_porosity, f.porosity + 0.002) << "the packing must creep after it is loaded";
+  EXPECT_FALSE(f.arrested);
+  expect_quasi_static(c, free_run);
+
+  c.prepare.protocol = qs::CompactionEnd::arrested;
+  c.target_porosity = 0.5 * (f.load_porosity + f.porosity);
+  const qs::PrepareResult r = qs::prepare_sample(c, true);
+  ASSERT_EQ(r.trials.size(), 1u);
+  EXPECT_TRUE(r.trials[0].arrested);
+  EXPECT_NEAR(qs::porosity(r.system), *c.target_porosity, 1e-4);
+  EXPECT_LT(r.trials[0].steps, f.steps);
+  expect_quasi_static(c, r);
+}
+
+TEST(Prepare, CalibratedArrestedSampleIsWithinTheTolerance) {
+  auto c = small_config(50);
+  c.target_porosity = 0.412;
+  c.prepare.porosity_tolerance = 0.001;
+  const qs::PrepareResult r = qs::prepare_sample(c, true);
+  EXPECT_NEAR(qs::porosity(r.system), 0.412, 0.001);
+  expect_quasi_static(c, r);
 }
 
 TEST(Prepare, UnreachableTargetFailsWithTheRange) {

@@ -428,7 +428,7 @@ def test_end_to_end_with_stand_in_engine(tmp_path):
         for p in ("0.410", "0.390"))
     assert len(runs) == 4
     assert "run results/ci/configs/UTC_n0.390.json --sample results/ci/samples/n0.390.h5 " \
-           "-o results/ci/runs/UTC_n0.390.h5 --threads 1" in runs
+           "-o results/ci/runs/UTC_n0.390.h5 --threads 1 --resume-if-matching" in runs
     for f in ("onsets.csv", "figures/fig1.png", "onset_order.ok", "report.md", "report.html",
               "logs/shear/UPS_n0.390.log", "logs/prepare/n0.410.log", "logs/analysis/report.log"):
         assert (R / f).exists(), f

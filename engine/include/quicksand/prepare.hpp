@@ -4,25 +4,15 @@
 // mu_c, looser packing), then friction is set to the shearing value and the
 // sample re-equilibrated at the same stress. mu_c is found automatically.
 #pragma once
-#include <random>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "quicksand/gas.hpp"
 #include "quicksand/io/config.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {
-
-// A deterministic uniform [0,1) draw: the same bits on every platform
-// (std::uniform_real_distribution is implementation-defined).
-inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-// Radii of the size distribution in a seeded random order.
-std::vector<double> radii_from_distribution(const std::vector<double>& diameters,
-                                            const std::vector<std::int64_t>& counts, std::uint64_t seed);
-// Non-overlapping random placement in a cubic periodic cell of the given porosity.
-System make_gas(const std::vector<double>& radii, double porosity, const EngineSettings& engine,
-                std::uint64_t seed);
 
 // A prepared sample at rest: kinetic energy below this fraction of the
 // elastic energy stored in the contacts (the loosest sample: 2.5e-4).
@@ -32,26 +22,35 @@ struct PrepareTrial {
   double compaction_friction = 0.0;
   double porosity = 0.0;
   double compaction_porosity = 0.0;  // before friction is set to the shearing value
+  double load_porosity = 0.0;        // when the packing first carried the load (0: never)
   double mean_stress = 0.0;
   double stress_anisotropy = 0.0;  // (s1 - s3) / p
   double unbalanced_force = 0.0;      // of the final state (measure/observables.hpp)
   double kinetic_energy_ratio = 0.0;  // kinetic / elastic energy of the final state
+  // Largest inertial number of the compaction while the packing carried at
+  // least a tenth of the target stress (where its structure forms).
+  double max_inertial_number = 0.0;
   std::int64_t steps = 0;
   // The final state met the servo's criteria (stress errors, unbalanced force,
   // held) and kinetic_energy_ratio < kMaxKineticEnergyRatio. The compaction
   // stage may end at its step cap: the re-equilibration then finishes it.
   bool converged = false;
   bool compaction_capped = false;
+  bool arrested = false;  // the compaction stopped at the target porosity
   double seconds = 0.0;
 };
 
 struct ServoOutcome {
   std::int64_t steps = 0;
   bool converged = false;
+  bool stopped = false;  // by the watch
 };
-// Run the isotropic stress servo on s until converged or max_steps.
+// Looks at the servo's system every 10 steps with its mean contact stress;
+// true ends the servo there.
+using LoadWatch = std::function<bool(const System&, double mean_stress)>;
+// Run the isotropic stress servo on s until converged, max_steps, or the watch says stop.
 ServoOutcome equilibrate(System& s, double mean_stress, const ServoSettings& servo, std::int64_t max_steps,
-                         bool quiet, const std::string& label);
+                         bool quiet, const std::string& label, const LoadWatch& watch = nullptr);
 
 struct PrepareResult {
   System system;

@@ -54,7 +54,24 @@ void read_control(JsonReader r, ControlSettings& c) {
 
 std::string dump(const json& j) { return j.dump(); }
 
+CompactionEnd parse_compaction_end(const std::string& name, JsonReader& r) {
+  for (CompactionEnd e : {CompactionEnd::arrested, CompactionEnd::converged})
+    if (name == to_string(e)) return e;
+  r.fail("protocol", "must be \"arrested\" or \"converged\" (got \"" + name + "\")");
+}
+
 }  // namespace
+
+const char* to_string(CompactionEnd end) { return end == CompactionEnd::arrested ? "arrested" : "converged"; }
+
+const std::vector<std::pair<double, double>>& PrepareSettings::prior_curve() const {
+  // Converged compactions with the default protocol for the paper's material
+  // and sizes (3600 spheres, 1-3 seeds each at 0.15-0.5; below 0.15 the
+  // packing still crept past 0.389 and 0.400 after 1.5e5 steps).
+  static const std::vector<std::pair<double, double>> measured{
+      {0.05, 0.386}, {0.10, 0.397}, {0.15, 0.405}, {0.20, 0.4118}, {0.30, 0.4195}, {0.40, 0.4245}, {0.50, 0.4265}};
+  return prior.empty() ? measured : prior;
+}
 
 double TimestepSettings::resolve(const Material& m, double min_radius) const {
   return dt ? *dt : rayleigh_fraction * rayleigh_time(m, min_radius);
@@ -211,13 +228,17 @@ PrepareConfig read_prepare_config_json(const json& j) {
         s.prior.emplace_back(mu, n);
       }
     }
+    s.protocol = parse_compaction_end(p.string("protocol", to_string(s.protocol)), p);
     s.compaction_friction = p.optional_number("compaction_friction", 0.0, 100.0);
     s.porosity_tolerance = p.number("porosity_tolerance", s.porosity_tolerance, 1e-6, 0.1);
     s.max_trials = static_cast<int>(p.integer("max_trials", s.max_trials, 1, 100));
     s.initial_porosity = p.number("initial_porosity", s.initial_porosity, 0.5, 0.99);
     s.damping_ratio = p.number("damping_ratio", s.damping_ratio, 0.0, 0.999);
     s.gas_rate = p.number("gas_rate", s.gas_rate, 1e-12, 1e3);
+    s.gas_porosity = p.number("gas_porosity", s.gas_porosity, 0.0, 0.99);
     s.gas_stress_fraction = p.number("gas_stress_fraction", s.gas_stress_fraction, 0.0, 1.0);
+    s.arrest_stress_fraction = p.number("arrest_stress_fraction", s.arrest_stress_fraction, 0.5, 1.0);
+    s.arrest_margin = p.number("arrest_margin", s.arrest_margin, 0.0, 0.1);
     s.max_steps = p.integer("max_steps", s.max_steps, 1, std::numeric_limits<std::int64_t>::max() / 2);
     read_servo(p.object("servo"), s.servo);
     p.finish();

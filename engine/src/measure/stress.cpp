@@ -51,4 +51,6 @@ double deviatoric_stress(const Vec3& p) {
   return std::sqrt(0.5 * (a * a + b * b + c * c));
 }
 
+double mean_contact_stress(const System& system) { return mean_stress(principal_values(contact_stress(system))); }
+
 }  // namespace qs

@@ -89,19 +89,33 @@ struct RunConfig {
   std::string text;  // the config as given, stored in outputs
 };
 
+// How a trial's compaction stage ends.
+enum class CompactionEnd {
+  // The mu_c packing in equilibrium at the target stress (Thornton's
+  // protocol; the porosity is what it is, and mu_c is searched until it is
+  // within the tolerance: ~2 trials a sample).
+  converged,
+  // The packing, once it carries the target stress and creeps denser under
+  // it, stopped at the target porosity by restoring the shearing friction
+  // (the porosity is hit to ~1e-5 in one trial when the target lies in the
+  // creep's range; mu_c is aimed there).
+  arrested,
+};
+const char* to_string(CompactionEnd end);
+
 struct PrepareSettings {
+  CompactionEnd protocol = CompactionEnd::arrested;
   // Compaction friction bracket searched for the target porosity.
   double friction_min = 0.05;
   // Default: the shearing friction. A larger mu_c leaves contacts above the new
   // Coulomb limit that slide at re-equilibration and densify the sample, so
-  // porosity stops growing with mu_c there (measured: 0.4277 at mu_c = 0.5,
-  // 0.4256 at 0.8, 3600 spheres).
+  // porosity stops growing with mu_c there.
   std::optional<double> friction_max;
-  // Porosity against compaction friction as measured for the paper's material
-  // and protocol (505 and 3600 spheres): only the starting point of the search,
-  // giving the first mu_c and the slope before two trials measure it.
-  std::vector<std::pair<double, double>> prior = {
-      {0.05, 0.390}, {0.10, 0.400}, {0.20, 0.410}, {0.30, 0.418}, {0.40, 0.424}, {0.50, 0.4277}};
+  // Porosity of a converged compaction against its friction, as measured
+  // for the paper's material and protocol (3600 spheres): only the starting
+  // point of the search, giving the first mu_c and the slope before two
+  // trials measure it. Empty: the built-in curve (prior_curve()).
+  std::vector<std::pair<double, double>> prior;
   std::optional<double> compaction_friction;  // fixed mu_c: no search
   double porosity_tolerance = 0.0005;
   int max_trials = 12;
@@ -110,19 +124,32 @@ struct PrepareSettings {
   // compaction friction, not collisional heating, sets the porosity.
   double damping_ratio = 0.5;
   // Servo for compaction and re-equilibration: slow enough (inertial number
-  // ~0.002 at 100 kPa) that friction, not collisions, sets the structure
-  // (at 5e-5 1/s the loosest sample reached 0.4231, at 2e-5 0.4277).
-  ServoSettings servo = slow_servo();
-  // The sparse gas is first compressed at this faster isotropic rate until
-  // its contact stress reaches gas_stress_fraction of the target.
+  // <= 0.005 once the packing carries half the target) that friction, not
+  // collisions, sets the structure.
+  ServoSettings servo = compaction_servo();
+  // The sparse gas is first compressed at this faster isotropic rate down to
+  // gas_porosity (above any jamming porosity of frictional spheres: no
+  // structure forms in it), or until its contact stress reaches
+  // gas_stress_fraction of the target.
   double gas_rate = 5.0e-4;
-  double gas_stress_fraction = 0.01;
+  double gas_porosity = 0.55;
+  double gas_stress_fraction = 0.5;
+  // The packing is loaded (and an arrested compaction may stop) once it
+  // carries this fraction of the target stress.
+  double arrest_stress_fraction = 0.95;
+  // The arrested protocol aims mu_c this far below the target on the
+  // converged curve: late in the creep (most of it done), and inside its
+  // range (~0.01 wide) whatever a trial's scatter (~0.002).
+  double arrest_margin = 0.003;
   std::int64_t max_steps = 400000;  // per servo stage
-  static ServoSettings slow_servo() {
+  static ServoSettings compaction_servo() {
     ServoSettings s;
     s.max_rate = 2.0e-5;
+    s.gain = 0.3;
     return s;
   }
+  // `prior`, or the built-in curve when it is empty.
+  const std::vector<std::pair<double, double>>& prior_curve() const;
 };
 
 struct PrepareConfig {

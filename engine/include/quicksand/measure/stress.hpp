@@ -15,6 +15,7 @@ Mat3 contact_stress(const System& system);
 double contact_modulus(const System& system);
 
 Vec3 principal_values(const Mat3& stress);  // of the symmetric part, descending
+double mean_contact_stress(const System& system);  // p' of contact_stress
 double mean_stress(const Vec3& principal);
 double deviatoric_stress(const Vec3& principal);  // q
 
