@@ -5,6 +5,8 @@ import glob
 import os
 import re
 
+import job_estimate as je  # workflow/scripts/job_estimate.py
+
 R = config["results"].rstrip("/")
 BUILD_BIN = "build/bin/dem"
 # Jobs run a copy of the engine, so that rebuilding build/ while a long
@@ -35,6 +37,43 @@ N_PARTICLES = sum(config["particles"]["counts"])
 wildcard_constraints:
     porosity="|".join(re.escape(p) for p in LABELS),
     path="|".join(re.escape(p) for p in PATHS),
+
+
+MIN_RADIUS = 0.5 * min(float(d) for d in config["particles"]["diameters"])
+ASSUMED_NS = float(config["schedule"]["assumed_ns_per_particle_step"])
+# Prints the estimate of an engine job when it starts, with the speed the
+# engine jobs finished by then have measured (workflow/scripts/job_estimate.py).
+ESTIMATE = os.path.relpath(Path(workflow.basedir) / "scripts" / "job_estimate.py")
+
+
+def estimate_command(name, steps):
+    """The shell command that prints a job's estimate before the job's engine starts."""
+    return (f"{PY} {ESTIMATE} --results {R} --assumed {ASSUMED_NS:g} --name {name} "
+            f"--particles {N_PARTICLES} --steps {steps}")
+
+
+def runtime_minutes(steps):
+    """The engine time of so many steps at the assumed speed, three times over
+    and ten minutes more, as a scheduler's time limit (resources.runtime)."""
+    return int(10 + 3 * je.seconds(steps, N_PARTICLES, ASSUMED_NS) / 60)
+
+
+def engine_plan(dag, cores):
+    """What the engine jobs about to run will cost: their count by rule, their
+    steps, and the engine time at the speed known now."""
+    jobs = [job for job in dag.needrun_jobs() if "steps" in job.params.keys()]
+    if not jobs:
+        return "plan: no engine jobs to run"
+    by_rule = {}
+    for job in jobs:
+        by_rule[job.rule.name] = by_rule.get(job.rule.name, 0) + 1
+    steps = sum(int(job.params.steps) for job in jobs)
+    ns, source = je.speed(R, ASSUMED_NS)
+    engine_seconds = je.seconds(steps, N_PARTICLES, ns)
+    kinds = ", ".join(f"{n} {rule}" for rule, n in sorted(by_rule.items()))
+    return (f"plan: {len(jobs)} engine jobs ({kinds}), {steps:,} steps of {N_PARTICLES:,} spheres: "
+            f"~{engine_seconds / 60:.1f} min of engine time at {ns:.0f} ns per particle-step ({source}), "
+            f"~{engine_seconds / 60 / max(1, cores):.1f} min on {cores} cores")
 
 
 def engine_sources():

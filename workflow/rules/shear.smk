@@ -19,6 +19,10 @@ rule run_config:
         "{params.py} {params.script:q} --write {output} --doc {params.json:q} > {log} 2>&1"
 
 
+def shear_steps(wc):
+    return je.run_steps(ec.run_json(config, wc.path, POROSITY[wc.porosity]), MIN_RADIUS)
+
+
 rule shear:
     input:
         cfg=f"{R}/configs/{{path}}_n{{porosity}}.json",
@@ -28,10 +32,14 @@ rule shear:
         f"{R}/runs/{{path}}_n{{porosity}}.h5",
     log:
         f"{R}/logs/shear/{{path}}_n{{porosity}}.log",
+    params:
+        steps=shear_steps,
+        estimate=lambda wc: estimate_command(f"{wc.path}_n{wc.porosity}", shear_steps(wc)),
     threads: config["threads"]
+    priority: 5
     resources:
         mem_mb=2000,
-        runtime=1440,
+        runtime=lambda wc: runtime_minutes(shear_steps(wc)),
     message:
         "Shearing sample n={wildcards.porosity} along {wildcards.path} to "
         f"eps_dev={config['eps_dev_end']:g} -> {{output}}; progress in {{log}}"
@@ -39,5 +47,5 @@ rule shear:
         # A run stopped part-way (a kill, a full disk) continues from its
         # checkpoint when the job is run again; a checkpoint of other inputs
         # is replaced.
-        "{input.dem} run {input.cfg} --sample {input.sample} -o {output}"
+        "{params.estimate} && {input.dem} run {input.cfg} --sample {input.sample} -o {output}"
         " --threads {threads} --resume-if-matching > {log} 2>&1"

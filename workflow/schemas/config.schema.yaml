@@ -179,4 +179,19 @@ properties:
           true: a rebuilt engine makes every sample and run out of date (correct, the
           default); false: existing samples and runs are kept after a rebuild
 
+  schedule:
+    description: how the workflow estimates its engine jobs' times
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      assumed_ns_per_particle_step:
+        type: number
+        exclusiveMinimum: 0
+        default: 150
+        description: >
+          the engine's speed assumed for the estimates until an engine job has
+          finished in the results directory (then its measured speed is used);
+          `dem bench` prints this machine's figure
+
 required: [porosities, strain_paths, particles]

@@ -2,32 +2,33 @@
 """Snakemake --cluster-status for SLURM: print running, success or failed for a job id.
 
 Without it, Snakemake cannot notice a job that SLURM killed (time or memory limit).
+The state comes from sacct where the site keeps accounting, else from scontrol
+(which knows a finished job for MinJobAge seconds), else from squeue.
 """
+import re
 import subprocess
 import sys
 
 RUNNING = {"PENDING", "RUNNING", "CONFIGURING", "COMPLETING", "REQUEUED", "RESIZING", "SUSPENDED"}
 
 
-def state(jobid: str) -> str:
+def ask(cmd):
     try:
-        out = subprocess.run(
-            ["sacct", "-j", jobid, "--format=State", "--noheader", "--parsable2", "-X"],
-            capture_output=True, text=True, timeout=30, check=True,
-        ).stdout.split()
-        if out:
-            return out[0].split()[0].rstrip("+")
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=30).stdout
     except (subprocess.SubprocessError, OSError):
-        pass
-    try:  # sacct unavailable or not yet aware of the job
-        out = subprocess.run(
-            ["squeue", "-j", jobid, "--noheader", "--format=%T"],
-            capture_output=True, text=True, timeout=30,
-        ).stdout.split()
-        if out:
-            return out[0]
-    except (subprocess.SubprocessError, OSError):
-        pass
+        return ""
+
+
+def state(jobid: str) -> str:
+    out = ask(["sacct", "-j", jobid, "--format=State", "--noheader", "--parsable2", "-X"]).split()
+    if out:
+        return out[0].rstrip("+")
+    m = re.search(r"JobState=(\S+)", ask(["scontrol", "show", "job", jobid]))
+    if m:
+        return m.group(1)
+    out = ask(["squeue", "-j", jobid, "--noheader", "--states=all", "--format=%T"]).split()
+    if out:
+        return out[0]
     return "RUNNING"  # unknown: ask again later
 
 

@@ -1,0 +1,144 @@
+"""How long an engine job will take: the steps it will run, from its engine
+JSON, times the particles, times the engine's speed on this machine.
+
+Steps. A strain-rate run to eps_dev stops after eps_dev / (rate of eps_dev x
+dt) steps (constant principal rates make eps_dev grow linearly in time).
+A preparation's rate-limited stages are
+computed the same way (the fast gas compression to gas_porosity, the slow
+servo compaction from there to the target porosity) and its creep under the
+load is taken as half the compaction again (what the default protocol
+measured at 3 600 spheres); the converged protocol needs about two trials.
+
+Speed. ns per particle-step measured by the engine jobs already finished in
+the results directory (run files: wall_seconds over steps x particles;
+samples: the calibration's seconds over its steps), the median of the most
+recent ones; without any, the config's `schedule.assumed_ns_per_particle_step`.
+"""
+
+from __future__ import annotations
+
+import glob
+import math
+import os
+import statistics
+
+E_DEFAULT, NU_DEFAULT, RHO_DEFAULT, SCALE_DEFAULT = 7.0e10, 0.3, 2650.0, 5.0e12
+
+
+def rayleigh_dt(engine: dict, min_radius: float) -> float:
+    """The engine's time step (docs/physics.md): a fraction of the Rayleigh time
+    of the smallest sphere, or a fixed dt."""
+    timestep = engine.get("timestep") or {}
+    if "dt" in timestep:
+        return float(timestep["dt"])
+    material = engine.get("material") or {}
+    e = float(material.get("youngs_modulus", E_DEFAULT))
+    nu = float(material.get("poisson_ratio", NU_DEFAULT))
+    rho = float(material.get("density", RHO_DEFAULT)) * float(material.get("density_scaling", SCALE_DEFAULT))
+    g = e / (2 * (1 + nu))
+    t_r = math.pi * min_radius * math.sqrt(rho / g) / (0.1631 * nu + 0.8766)
+    return float(timestep.get("rayleigh_fraction", 0.2)) * t_r
+
+
+def deviatoric_rate(rates) -> float:
+    """d eps_dev / dt of constant principal strain rates (the paper's eps_dev)."""
+    e1, e2, e3 = (float(r) for r in rates)
+    return math.sqrt(((e1 - e2) ** 2 + (e1 - e3) ** 2 + (e2 - e3) ** 2) / 3.0)
+
+
+def run_steps(run: dict, min_radius: float) -> int:
+    """Steps of a `dem run` JSON (an estimate where the loading decides when to stop)."""
+    dt = rayleigh_dt(run, min_radius)
+    control, stop = run.get("control") or {}, run.get("stop") or {}
+    if "steps" in stop:
+        return int(stop["steps"])
+    if "time" in stop:
+        return int(math.ceil(float(stop["time"]) / dt))
+    kind = control.get("type", "strain_rate")
+    if kind == "strain_rate" and "eps_dev" in stop:
+        rate = deviatoric_rate(control.get("rates", (1e-4, -5e-5, -5e-5)))
+        return int(math.ceil(float(stop["eps_dev"]) / (rate * dt))) if rate > 0 else 0
+    return 0  # (a loading whose end the estimate cannot tell)
+
+
+def prepare_steps(prep: dict, min_radius: float) -> int:
+    """Steps of a `dem prepare` JSON (all trials)."""
+    dt = rayleigh_dt(prep, min_radius)
+    p = prep.get("prepare") or {}
+    n0 = float(p.get("initial_porosity", 0.65))
+    n_gas = float(p.get("gas_porosity", 0.55))
+    target = float(prep.get("target_porosity", 0.42))
+    gas_rate = float(p.get("gas_rate", 5e-4))
+    max_rate = float((p.get("servo") or {}).get("max_rate", 2e-5))
+    # Isotropic compression at rate r per axis shrinks the volume by exp(-3 r t).
+    gas = math.log((1 - n_gas) / (1 - n0)) / (3 * gas_rate * dt)
+    compaction = math.log((1 - target) / (1 - n_gas)) / (3 * max_rate * dt)
+    trials = 1 if p.get("compaction_friction") is not None or p.get("protocol", "arrested") == "arrested" else 2
+    return int(trials * (max(gas, 0.0) + 1.5 * max(compaction, 0.0)))
+
+
+def measured_speed(results: str, newest: int = 6) -> float | None:
+    """Median ns per particle-step of the newest finished engine outputs, or None."""
+    import h5py
+
+    files = glob.glob(os.path.join(results, "**", "*.h5"), recursive=True)
+    files = sorted((f for f in files if ".tmp." not in f), key=os.path.getmtime, reverse=True)
+    speeds = []
+    for path in files:
+        if len(speeds) >= newest:
+            break
+        try:
+            with h5py.File(path, "r") as f:
+                group = f["final"] if "final" in f else f
+                particles = group["particles/radius"].shape[0]
+                if "series" in f and "wall_seconds" in f.attrs:
+                    steps = int(f["series/step"][-1])
+                    seconds = float(f.attrs["wall_seconds"])
+                elif "calibration" in f:
+                    steps = int(f["calibration/steps"][()].sum())
+                    seconds = float(f["calibration/seconds"][()].sum())
+                else:
+                    continue
+        except (OSError, KeyError, ValueError):
+            continue
+        if steps > 1000 and seconds > 0:
+            speeds.append(seconds * 1e9 / (steps * particles))
+    return statistics.median(speeds) if speeds else None
+
+
+def speed(results: str, assumed: float) -> tuple[float, str]:
+    """(ns per particle-step, where it comes from)."""
+    measured = measured_speed(results)
+    if measured is not None:
+        return measured, "measured by the engine jobs finished here"
+    return assumed, "assumed: schedule.assumed_ns_per_particle_step, no engine job has finished here yet"
+
+
+def seconds(steps: int, particles: int, ns: float) -> float:
+    return steps * particles * ns * 1e-9
+
+
+def describe(name: str, steps: int, particles: int, ns: float, source: str) -> str:
+    return (f"estimate: {name}: {steps:,} steps x {particles:,} spheres x {ns:.0f} ns = "
+            f"{seconds(steps, particles, ns):,.0f} s of engine time ({source})")
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description="Print an engine job's time estimate (before the job runs).")
+    ap.add_argument("--results", required=True, help="results directory whose finished jobs give the speed")
+    ap.add_argument("--assumed", type=float, required=True, help="ns per particle-step without a measurement")
+    ap.add_argument("--name", required=True)
+    ap.add_argument("--particles", type=int, required=True)
+    ap.add_argument("--steps", type=int, required=True)
+    a = ap.parse_args(argv)
+    ns, source = speed(a.results, a.assumed)
+    print(describe(a.name, a.steps, a.particles, ns, source), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.exit(main())
