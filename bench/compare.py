@@ -182,9 +182,28 @@ class Lammps(LammpsLike):
         self.extra = ["-var", "newton", a.lammps_newton]
 
 
+class LammpsHertzHistory(LammpsLike):
+    """LAMMPS's fastest Hertz style: pair gran/hertz/history (constant
+    coefficients, the no-slip history spring)."""
+    name, binary, package = "LAMMPS h/h", "lmp", "lammps"
+    script = "in.hertz_history"
+
+    def __init__(self, a):
+        self.extra = []
+
+
 class Liggghts(LammpsLike):
     name, binary, package = "LIGGGHTS", "liggghts", "liggghts"
     script = "in.liggghts"
+
+    def __init__(self, a):
+        self.extra = []
+
+
+class LiggghtsHertzStiffness(LammpsLike):
+    """LIGGGHTS's counterpart of gran/hertz/history: model hertz/stiffness."""
+    name, binary, package = "LIGGGHTS h/s", "liggghts", "liggghts"
+    script = "in.hertz_stiffness"
 
     def __init__(self, a):
         self.extra = []
@@ -248,6 +267,8 @@ def main():
     peers = os.path.join(HERE, "peers")
     shutil.copy(os.path.join(peers, "lammps", "in.bench"), os.path.join(wd, "in.lammps"))
     shutil.copy(os.path.join(peers, "liggghts", "in.bench"), os.path.join(wd, "in.liggghts"))
+    shutil.copy(os.path.join(peers, "lammps", "in.hertz_history"), os.path.join(wd, "in.hertz_history"))
+    shutil.copy(os.path.join(peers, "liggghts", "in.hertz_stiffness"), os.path.join(wd, "in.hertz_stiffness"))
     shutil.copy(os.path.join(peers, "yade", "bench.py"), os.path.join(wd, "yade_bench.py"))
 
     load0 = load_avg()
@@ -256,13 +277,15 @@ def main():
           f"dt {params['dt']:.4g} s, skin {params['skin']:.3g} m, best of {a.repeat}; workdir {wd}")
     print(f"compare: load average {load0} on {os.cpu_count()} cores before")
 
-    makers = dict(quicksand=Quicksand, lammps=Lammps, liggghts=Liggghts, yade=Yade)
+    # Each peer with its Hertz styles: the material-law one (the physics
+    # quicksand runs) and the constant-coefficient one (the fastest).
+    makers = dict(lammps=[Lammps, LammpsHertzHistory], liggghts=[Liggghts, LiggghtsHertzStiffness], yade=[Yade])
     codes = []
     for c in a.codes:
         if c == "quicksand":
             codes += [Quicksand(a, law) for law in a.quicksand_tangential]
         else:
-            codes.append(makers[c](a))
+            codes += [make(a) for make in makers[c]]
     notes = []
     for c in codes:
         if not c.available():
@@ -308,6 +331,17 @@ def main():
                   f"{ratio:>11.2f} {p0:>7} {100 * r['cpu_share']:>5.0f} {median:>7.1f} {runs[-1]:>7.1f}")
             rows.append(dict(code=c.name, threads=threads, **r, ratio_to_quicksand=ratio, ns_every_run=runs,
                              ns_median=median))
+    # The headline: each quicksand row against the fastest peer row.
+    for threads in a.threads:
+        peers = [(r["ns"], name) for (name, t), r in best.items() if t == threads and not name.startswith(("quicksand", "qs:"))]
+        if not peers:
+            continue
+        fastest_ns, fastest = min(peers)
+        for c in codes:
+            if isinstance(c, Quicksand) and (c.name, threads) in best:
+                ns = best[(c.name, threads)]["ns"]
+                print(f"fastest peer on {threads} thread(s): {fastest} {fastest_ns:.1f} ns/particle-step; "
+                      f"{c.name} ({c.law}) {ns:.1f}: {fastest_ns / ns:.2f}x")
     for (name, threads), r in sorted(best.items()):
         if "core_to_core_ns" in r:
             notes.append(f"{name} on {threads} threads: its cores were {r['core_to_core_ns']:.0f} ns apart in the "

@@ -102,7 +102,27 @@ def bisect(f, lo, hi, target):
     return 0.5 * (lo + hi)
 
 
-def derived(r):
+def mean_contact(h, x, r):
+    """Mean overlap and effective mass of the touching pairs (minimum image)."""
+    s = np.linalg.solve(h, x.T).T
+    overlaps, masses = [], []
+    m = DENSITY * 4.0 / 3.0 * math.pi * r**3
+    for i in range(len(r) - 1):
+        ds = s[i + 1:] - s[i]
+        ds -= np.round(ds)
+        dist = np.linalg.norm(ds @ h.T, axis=1)
+        gap = r[i + 1:] + r[i] - dist
+        touching = gap > 0
+        overlaps.append(gap[touching])
+        mj = m[i + 1:][touching]
+        masses.append(m[i] * mj / (m[i] + mj))
+    overlaps, masses = np.concatenate(overlaps), np.concatenate(masses)
+    if overlaps.size == 0:
+        return 3e-4 * 2 * r.mean(), m.mean() / 2  # (a gas: a typical overlap at 100 kPa)
+    return float(overlaps.mean()), float(masses.mean())
+
+
+def derived(r, overlap, m_eff):
     g_mod = E / (2 * (1 + NU))
     e_star = E / (2 * (1 - NU**2))             # 1/E* = 2 (1 - nu^2)/E
     g_star = g_mod / (2 * (2 - NU))            # 1/G* = 2 (2 - nu)/G
@@ -119,10 +139,19 @@ def derived(r):
     #   b = ln e / sqrt(ln^2 e + pi^2)  ->  sqrt(5/6) |b| = beta.
     b = BETA / math.sqrt(5.0 / 6.0)
     liggghts_e = math.exp(-b * math.pi / math.sqrt(1 - b * b))
+    # Constant-coefficient Hertz (LAMMPS gran/hertz/history, LIGGGHTS
+    # hertz/stiffness): F_n = a (Kn delta - m* gamma_n v_n), a = sqrt(R* delta),
+    # tangential a Kt xi. Kn = (4/3) E*, Kt = 8 G* exactly; the dashpot m* gamma_n a
+    # equals quicksand's 2 beta sqrt(m* 2 E* a) at the mean contact.
+    a_mean = math.sqrt(0.5 * r.mean() * overlap)
+    gamman = 2 * BETA * math.sqrt(2 * e_star / (m_eff * a_mean))
+    gammat = 2 * BETA * math.sqrt(8 * g_star / (m_eff * a_mean))
     return dict(youngs_modulus=E, poisson_ratio=NU, density=DENSITY, friction=MU,
                 damping_ratio=BETA, e_star=e_star, g_star=g_star, rayleigh_time=t_r,
                 dt=dt, skin=skin, lammps_tsuji_restitution=lammps_e, lammps_tsuji_alpha=alpha,
                 lammps_x_gammat=x_gammat, liggghts_restitution=liggghts_e,
+                hertz_kn=4.0 / 3.0 * e_star, hertz_kt=8 * g_star, hertz_gamman=gamman, hertz_gammat=gammat,
+                mean_overlap=overlap, mean_effective_mass=m_eff,
                 yade_betan=BETA, yade_betas=BETA)
 
 
@@ -154,11 +183,12 @@ def write_data(path, title, box, tilt, ids, diam, x, v, w, density):
 
 def export(sample, outdir, rates, tiles=1):
     h, x, r, u, w = load(sample)
+    overlap, m_eff = mean_contact(h, x, r)
     if tiles != 1:
         h, x, r, u, w = replicate(h, x, r, u, w, tiles)
     n = len(r)
     os.makedirs(outdir, exist_ok=True)
-    p = derived(r)
+    p = derived(r, overlap, m_eff)
     # Strain rates: compression positive in quicksand; LAMMPS/LIGGGHTS/YADE are
     # tension positive, so L = -diag(rates).
     lam = [-float(c) for c in rates]
@@ -195,7 +225,8 @@ def export(sample, outdir, rates, tiles=1):
         f.write(f"# derived by bench/export_sample.py from {sample}\n")
         vals = dict(E=E, nu=NU, mu=MU, dt=p["dt"], skin=p["skin"],
                     lammps_e=p["lammps_tsuji_restitution"], x_gammat=p["lammps_x_gammat"],
-                    liggghts_e=p["liggghts_restitution"], Lxx=lam[0], Lyy=lam[1], Lzz=lam[2],
+                    liggghts_e=p["liggghts_restitution"], kn=p["hertz_kn"], kt=p["hertz_kt"],
+                    gamman=p["hertz_gamman"], gammat=p["hertz_gammat"], Lxx=lam[0], Lyy=lam[1], Lzz=lam[2],
                     triclinic=int(triclinic))
         for k, v in vals.items():
             f.write(f"variable {k} equal {v:.17g}\n")
