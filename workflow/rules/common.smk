@@ -58,6 +58,14 @@ def runtime_minutes(steps):
     return int(10 + 3 * je.seconds(steps, N_PARTICLES, ASSUMED_NS) / 60)
 
 
+def parallel_slots():
+    """Jobs that run side by side: the cores given locally, the job limit on a cluster."""
+    try:
+        return workflow.cores or 1
+    except WorkflowError:  # (cluster mode has no core count)
+        return workflow.nodes
+
+
 def engine_plan(dag, cores):
     """What the engine jobs about to run will cost: their count by rule, their
     steps, and the engine time at the speed known now."""
@@ -73,7 +81,7 @@ def engine_plan(dag, cores):
     kinds = ", ".join(f"{n} {rule}" for rule, n in sorted(by_rule.items()))
     return (f"plan: {len(jobs)} engine jobs ({kinds}), {steps:,} steps of {N_PARTICLES:,} spheres: "
             f"~{engine_seconds / 60:.1f} min of engine time at {ns:.0f} ns per particle-step ({source}), "
-            f"~{engine_seconds / 60 / max(1, cores):.1f} min on {cores} cores")
+            f"~{engine_seconds / 60 / max(1, min(cores, len(jobs))):.1f} min with {cores} jobs at a time")
 
 
 def engine_sources():
