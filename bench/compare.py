@@ -162,7 +162,8 @@ class LammpsLike(Code):
             cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(threads), *cmd]
             env.update(OMPI_MCA_btl_vader_single_copy_mechanism="none")
         self.how = f"MPI {threads}" if threads > 1 else "serial"
-        rc, text, wall, cpu = run(cmd, wd, env, a.timeout, os.path.join(wd, f"log.{self.name}.T{threads}.{rep}"))
+        log = os.path.join(wd, f"log.{self.script}.T{threads}.{rep}")
+        rc, text, wall, cpu = run(cmd, wd, env, a.timeout, log)
         loops = LOOP.findall(text)
         if rc != 0 or len(loops) < 2:
             err = [l for l in text.splitlines() if "ERROR" in l]
