@@ -56,6 +56,20 @@ shear:
   snapshots:
     at_eps_dev: [0.0, 0.001, 0.005, 0.01, 0.02, 0.05]
 
+# Every study, small: two rates, two replicate sets, one sweep porosity.
+studies:
+  sweep: [0.4095]
+  rate:
+    factors: [1, 0.5]
+    replicates: 2
+    convergence: {onset: 0.25, peak_q: 0.15, min_rf_eps_dev: 0.02}
+  replicates:
+    count: 2
+  tangential:
+    laws: [mindlin_deresiewicz, mindlin_noslip]
+  preparation:
+    protocols: [arrested, converged]
+
 results: results/ci
 python: /usr/bin/python3
 

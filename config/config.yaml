@@ -77,6 +77,26 @@ shear:
   snapshots:
     at_eps_dev: [0.0, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.04, 0.06, 0.08, 0.10, 0.15, 0.20, 0.25, 0.30]
 
+# Studies: each varies the base experiment along one axis and is a target of
+# its own (snakemake -j2 study_rate, study_replicates, study_tangential,
+# study_preparation; all four and a report over them: snakemake -j2 studies).
+# Outputs under results/studies/NAME/ (claims_matrix.csv, summary.csv,
+# report.md, figures/). `snakemake -j2` alone runs none of them.
+studies:
+  # Porosities the rate and preparation studies run beside the base ones, to
+  # locate where the response changes class.
+  sweep: [0.4165, 0.4095, 0.4025]
+  rate:
+    factors: [1, 0.3, 0.1]     # on every strain path's rates
+    replicates: 3              # sets of independent samples (set 1: the base samples)
+    convergence: {onset: 0.25, peak_q: 0.15, min_rf_eps_dev: 0.02}
+  replicates:
+    count: 3
+  tangential:
+    laws: [mindlin_deresiewicz, mindlin_noslip]
+  preparation:
+    protocols: [arrested, converged]
+
 # Output directory (samples, runs, configs, logs, figures, onsets). Never committed.
 results: results
 

@@ -8,6 +8,8 @@ Subcommands::
          --figures DIR --md paper/report.md --html paper/report.html [--smooth W]
   check-order onsets.csv
   same-results DIR_A DIR_B [--under samples runs ...]
+  study PLAN.json --claims paper/claims.yaml --outdir DIR [--smooth W]
+  studies-report DIR [DIR ...] --md report.md --html report.html
   xdmf RUN.h5 [-o RUN.xdmf] [--time eps_dev|time]
   force-chains RUN.h5 [--snapshot K ... | --at start|rf_min|end ...] -o PNG
          [--slice-axis y] [--slice-width 2] [--smooth W]
@@ -118,6 +120,51 @@ def cmd_same_results(args):
     return 0
 
 
+def _write_csv(file, rows, columns=None):
+    import pandas as pd
+
+    from .atomic import write_text
+    write_text(file, pd.DataFrame(rows, columns=columns).to_csv(index=False))
+
+
+def cmd_study(args):
+    from .claims import load_claims
+    from .study import MATRIX_COLUMNS, convergence_rows, evaluate_study, load_plan, matrix_rows, summary_rows
+    from .study import transition_rows
+    from .study_figures import write_study_figures
+    from .study_report import save_result, write_study_report
+
+    load_claims(args.claims)
+    plan = load_plan(args.plan)
+    result = evaluate_study(plan, args.claims, args.smooth)
+    out = args.outdir
+    os.makedirs(out, exist_ok=True)
+    _write_csv(os.path.join(out, "claims_matrix.csv"), matrix_rows(result), list(MATRIX_COLUMNS))
+    _write_csv(os.path.join(out, "summary.csv"), summary_rows(result))
+    if result.study == "rate":
+        _write_csv(os.path.join(out, "convergence.csv"), convergence_rows(result))
+    if result.study in ("rate", "preparation"):
+        _write_csv(os.path.join(out, "transitions.csv"), transition_rows(result))
+    figures = write_study_figures(result, os.path.join(out, "figures"))
+    save_result(result, os.path.join(out, "result.json"))
+    write_study_report(result, figures, os.path.join(out, "report.md"), os.path.join(out, "report.html"))
+    return 0
+
+
+def cmd_studies_report(args):
+    from .study_report import load_result, write_combined_report
+
+    results, figures = [], {}
+    for d in args.dirs:
+        r = load_result(os.path.join(d, "result.json"))
+        results.append(r)
+        fig_dir = os.path.join(d, "figures")
+        figures[r.study] = [(os.path.join(fig_dir, f), f[:-4]) for f in sorted(os.listdir(fig_dir))
+                            if f.endswith(".png")] if os.path.isdir(fig_dir) else []
+    write_combined_report(results, figures, args.md, args.html)
+    return 0
+
+
 def cmd_xdmf(args):
     from .xdmf import write_xdmf
 
@@ -191,6 +238,20 @@ def build_parser():
                    help=f"subdirectories compared (default: {' '.join(DEFAULT_UNDER)}; "
                         "onsets.csv at the top is compared too)")
     p.set_defaults(func=cmd_same_results)
+
+    p = sub.add_parser("study", help="a study's claims matrix, tables, figures and report from its plan")
+    p.add_argument("plan", metavar="PLAN.json")
+    p.add_argument("--claims", required=True, metavar="claims.yaml")
+    p.add_argument("--outdir", required=True, metavar="DIR")
+    p.add_argument("--smooth", type=_window, default=DEFAULT_WINDOW, metavar="W",
+                   help=f"moving-average width in eps_dev (default {DEFAULT_WINDOW:g})")
+    p.set_defaults(func=cmd_study)
+
+    p = sub.add_parser("studies-report", help="one report over several studies (their output directories)")
+    p.add_argument("dirs", nargs="+", metavar="DIR")
+    p.add_argument("--md", required=True, metavar="report.md")
+    p.add_argument("--html", required=True, metavar="report.html")
+    p.set_defaults(func=cmd_studies_report)
 
     p = sub.add_parser("xdmf", help="XDMF sidecar of a run file's snapshots (for ParaView)")
     p.add_argument("run", metavar="RUN.h5")

@@ -7,7 +7,9 @@ parameters: the claim's own ``params`` and, where the function accepts them,
 the file's shared ``parameters`` (e.g. which porosities count as "very loose").
 A check returns ``(passed, summary, details)``: ``passed`` is True/False, or
 None when the data hold no run the claim is about; ``summary`` is one line of
-the numbers behind the verdict; ``details`` is a dict of the same numbers.
+the numbers behind the verdict; ``details`` is a dict of the same numbers,
+with ``details["value"]`` the one number that decides it (``DECIDING`` says
+what it is for each check), as the studies' claims matrix shows.
 """
 
 import dataclasses
@@ -24,6 +26,20 @@ from .order_check import order_violations
 from .summary import analysis_table
 
 CHECKS = {}
+
+DECIDING = {
+    "loosest_only_without_p_rise": "the loosest run's largest p' rise (fraction)",
+    "very_loose_liquefy": "fraction of the very loose runs that liquefy without regaining RF = 1",
+    "medium_loose_temporary": "fraction of the medium loose runs in the expected class",
+    "peak_q_falls_with_porosity": "looser samples with a peak q no lower than a denser one's",
+    "onsets_ordered_by_porosity": "onset pairs out of porosity order",
+    "rf_generally_above": "fraction of the common eps_dev range with RF(UPS) > RF(UTC)",
+    "z_at_rf_crossings": "median Z at the RF = 1 crossings",
+    "reversal_iff_temporary_rf_dip": "fraction of runs whose q reversal matches a temporary RF < 1",
+    "brief_rf_dip": "eps_dev width of RF < 1 of the densest UTC run",
+    "path_more_resistant": "smaller of the fractions with a UPS onset no earlier / peak q no lower",
+}
+"""What ``details["value"]`` of each check measures."""
 
 
 def check(fn):
@@ -108,6 +124,8 @@ def loosest_only_without_p_rise(analyses, paths=None):
                 failures.append(f"{a.meta.label} p' {'rises' if a.cls.p_rises else 'does not rise'}")
         parts.append(f"{path} max p' rise: " + ", ".join(
             f"n={a.porosity:.3f} {a.cls.p_rise:+.1%}" for a in reversed(runs)))
+    if groups:
+        details["value"] = max(runs[-1].cls.p_rise for runs in groups.values())
     return _result(bool(groups), parts, failures, details)
 
 
@@ -125,6 +143,8 @@ def very_loose_liquefy(analyses, very_loose_min_porosity, porosity_tolerance):
         parts.append(text)
         if not ok:
             failures.append(text)
+    if chosen:
+        details["value"] = 1.0 - len(failures) / len(chosen)
     return _result(bool(chosen), parts, failures, details)
 
 
@@ -143,6 +163,8 @@ def medium_loose_temporary(analyses, very_loose_min_porosity, porosity_tolerance
         parts.append(text)
         if a.cls.label != expected:
             failures.append(f"{text} (expected {expected})")
+    if chosen:
+        details["value"] = 1.0 - len(failures) / len(chosen)
     return _result(bool(chosen), parts, failures, details)
 
 
@@ -159,6 +181,7 @@ def peak_q_falls_with_porosity(analyses, paths=None):
             if loose.porosity > dense.porosity and not loose.cls.peak_q < dense.cls.peak_q:
                 failures.append(f"{path} n={loose.porosity:.3f} peak {_kpa(loose.cls.peak_q)} kPa "
                                 f">= n={dense.porosity:.3f} {_kpa(dense.cls.peak_q)} kPa")
+    details["value"] = len(failures)
     return _result(bool(groups), parts, failures, details)
 
 
@@ -170,6 +193,7 @@ def onsets_ordered_by_porosity(analyses, tol=0.0):
         f"n={a.porosity:.3f} {_onset(a)}" for a in reversed(runs)) for path, runs in groups.items()]
     details = {a.meta.label: a.rf.onset_eps_dev for a in analyses}
     failures = order_violations(analysis_table(analyses), tol=tol) if analyses else []
+    details["value"] = len(failures)
     return _result(bool(analyses), parts, failures, details)
 
 
@@ -206,7 +230,7 @@ def rf_generally_above(analyses, porosity_tolerance, upper_path="UPS", lower_pat
             failures.append(f"n={n:.3f} only {frac:.0%} < {min_sample_fraction:.0%}")
     if total > 0:
         aggregate = weighted / total
-        details["aggregate"] = aggregate
+        details["aggregate"] = details["value"] = aggregate
         parts.insert(0, f"RF {upper_path} > {lower_path} on {aggregate:.0%} of the common "
                         "eps_dev range overall")
         if aggregate < min_aggregate_fraction:
@@ -222,7 +246,7 @@ def z_at_rf_crossings(analyses, z_min=4.0, z_max=4.5):
         return _result(False, [], [], {})
     z = np.asarray(values)
     med = float(np.median(z))
-    details = {"count": int(z.size), "min": float(z.min()), "median": med, "max": float(z.max())}
+    details = {"count": int(z.size), "min": float(z.min()), "median": med, "max": float(z.max()), "value": med}
     parts = [f"Z at {z.size} RF=1 crossings: min {z.min():.3f}, median {med:.3f}, "
              f"max {z.max():.3f}"]
     failures = []
@@ -260,6 +284,8 @@ def reversal_iff_temporary_rf_dip(analyses, near_one=0.03):
         if a.cls.reversal != dip:
             failures.append(f"{a.meta.label}: {'reversal' if a.cls.reversal else 'no reversal'} "
                             f"but {rf_text}")
+    if analyses:
+        details["value"] = 1.0 - len(failures) / len(analyses)
     return _result(bool(analyses), parts, failures, details)
 
 
@@ -274,7 +300,7 @@ def brief_rf_dip(analyses, porosity_tolerance, path="UTC", porosity=0.405,
     width = sum(e - s for s, e in iv)
     p0, p1 = paper_interval
     overlap = sum(max(0.0, min(e, p1) - max(s, p0)) for s, e in iv)
-    details = {"intervals": iv, "total_width": width, "overlap_with_paper": overlap}
+    details = {"intervals": iv, "total_width": width, "overlap_with_paper": overlap, "value": width}
     where = ", ".join(f"{s:.4f}-{e:.4f}" for s, e in iv) or "none"
     parts = [f"{a.meta.label}: RF<1 at eps_dev {where} (total {width:.4f}; "
              f"{overlap:.4f} inside the paper's {p0}-{p1})"]
@@ -307,6 +333,7 @@ def path_more_resistant(analyses, porosity_tolerance, stronger_path="UPS",
         k = len(pairs)
         parts.insert(0, f"{stronger_path} vs {weaker_path}: onset no earlier in {later}/{k}, "
                         f"peak q no lower in {higher}/{k}")
+        details["value"] = min(later, higher) / k
         if later / k < min_fraction:
             failures.append(f"later onset in only {later}/{k}")
         if higher / k < min_fraction:

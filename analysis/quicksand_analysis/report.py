@@ -113,7 +113,7 @@ def force_chain_blocks(analyses, out_dir):
 
 
 def build_blocks(analyses, results, figures, window, force_chains=()):
-    """The report as blocks: (kind, ...) with kind in h1/h2/p/list/table/figure.
+    """The report as blocks: (kind, ...) with kind in h1/h2/h3/p/list/table/figure.
 
     ``force_chains``: the blocks of ``force_chain_blocks`` (after the figures)."""
     table = analysis_table(analyses)
@@ -199,6 +199,8 @@ def render_markdown(blocks, md_dir):
             lines += [f"# {block[1]}", ""]
         elif kind == "h2":
             lines += [f"## {block[1]}", ""]
+        elif kind == "h3":
+            lines += [f"### {block[1]}", ""]
         elif kind == "p":
             lines += [block[1], ""]
         elif kind == "list":
@@ -244,8 +246,8 @@ def render_html(blocks):
         if kind == "h1":
             title = block[1]
             body.append(f"<h1>{html.escape(block[1])}</h1>")
-        elif kind == "h2":
-            body.append(f"<h2>{html.escape(block[1])}</h2>")
+        elif kind in ("h2", "h3"):
+            body.append(f"<{kind}>{html.escape(block[1])}</{kind}>")
         elif kind == "p":
             body.append(f"<p>{html.escape(block[1])}</p>")
         elif kind == "list":

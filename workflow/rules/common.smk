@@ -1,11 +1,13 @@
-# Names and paths shared by every rule. All per-sample names come from
-# ec.porosity_label (one helper, used everywhere): 0.425 -> "0.425".
+# Names and paths shared by every rule. Every sample and run has one name
+# (workflow/scripts/study_plan.py): the base experiment's and the studies'
+# jobs share files wherever they are the same job.
 
 import glob
 import os
 import re
 
 import job_estimate as je  # workflow/scripts/job_estimate.py
+import study_plan as sp  # workflow/scripts/study_plan.py
 
 R = config["results"].rstrip("/")
 BUILD_BIN = "build/bin/dem"
@@ -20,11 +22,15 @@ ENGINE_CONFIG = os.path.relpath(Path(workflow.basedir) / "scripts" / "engine_con
 ANALYSIS = f"PYTHONPATH=analysis${{PYTHONPATH:+:$PYTHONPATH}} {PY} -m quicksand_analysis"
 
 POROSITY = ec.porosity_map(config["porosities"])  # label -> float, config order
-LABELS = list(POROSITY)
 PATHS = list(config["strain_paths"])  # strain path names, config order
+# Every sample and run of the base experiment and of the studies.
+STUDIES = [name for name in sp.STUDIES if sp.conditions(config, name)]
+SAMPLE_SPECS = sp.all_samples(config, STUDIES)
+RUN_SPECS = sp.all_runs(config, STUDIES)
 
-SAMPLES = [f"{R}/samples/n{p}.h5" for p in LABELS]
-RUNS = [f"{R}/runs/{path}_n{p}.h5" for path in PATHS for p in LABELS]
+BASE_RUNS = sp.base_runs(config)
+SAMPLES = [f"{R}/samples/{name}.h5" for name in dict.fromkeys(r.sample.name for r in BASE_RUNS)]
+RUNS = [f"{R}/runs/{r.name}.h5" for r in BASE_RUNS]
 ONSETS = f"{R}/onsets.csv"
 FIGURES = f"{R}/figures"
 ORDER_OK = f"{R}/onset_order.ok"
@@ -34,9 +40,14 @@ REPORT_HTML = config["report"]["html"]
 N_PARTICLES = sum(config["particles"]["counts"])
 
 
+def one_of(names):
+    return "|".join(re.escape(n) for n in sorted(names, key=len, reverse=True))
+
+
 wildcard_constraints:
-    porosity="|".join(re.escape(p) for p in LABELS),
-    path="|".join(re.escape(p) for p in PATHS),
+    sample=one_of(SAMPLE_SPECS),
+    run=one_of(RUN_SPECS),
+    study=one_of(STUDIES) if STUDIES else "(?!)",
 
 
 MIN_RADIUS = 0.5 * min(float(d) for d in config["particles"]["diameters"])

@@ -1,47 +1,49 @@
-# Undrained shear: every strain path on every sample.
+# Undrained shear: every run by name (workflow/scripts/study_plan.py), the base
+# experiment's (every strain path on every base sample) and the studies'.
 
 rule run_config:
     output:
-        f"{R}/configs/{{path}}_n{{porosity}}.json",
+        f"{R}/configs/{{run}}.json",
     params:
         py=PY,
         script=ENGINE_CONFIG,
-        json=lambda wc: ec.compact(ec.run_json(config, wc.path, POROSITY[wc.porosity])),
+        json=lambda wc: ec.compact(sp.run_json(config, RUN_SPECS[wc.run])),
     log:
-        f"{R}/logs/configs/{{path}}_n{{porosity}}.log",
+        f"{R}/logs/configs/{{run}}.log",
     threads: 1
     resources:
         mem_mb=100,
         runtime=1,
     message:
-        "Writing the {wildcards.path} run config of sample n={wildcards.porosity} -> {output}"
+        "Writing the run config {wildcards.run} -> {output}"
     shell:
         "{params.py} {params.script:q} --write {output} --doc {params.json:q} > {log} 2>&1"
 
 
 def shear_steps(wc):
-    return je.run_steps(ec.run_json(config, wc.path, POROSITY[wc.porosity]), MIN_RADIUS)
+    return je.run_steps(sp.run_json(config, RUN_SPECS[wc.run]), MIN_RADIUS)
 
 
 rule shear:
     input:
-        cfg=f"{R}/configs/{{path}}_n{{porosity}}.json",
-        sample=f"{R}/samples/n{{porosity}}.h5",
+        cfg=f"{R}/configs/{{run}}.json",
+        sample=lambda wc: f"{R}/samples/{RUN_SPECS[wc.run].sample.name}.h5",
         dem=engine_binary(),
     output:
-        f"{R}/runs/{{path}}_n{{porosity}}.h5",
+        f"{R}/runs/{{run}}.h5",
     log:
-        f"{R}/logs/shear/{{path}}_n{{porosity}}.log",
+        f"{R}/logs/shear/{{run}}.log",
     params:
         steps=shear_steps,
-        estimate=lambda wc: estimate_command(f"{wc.path}_n{wc.porosity}", shear_steps(wc)),
+        estimate=lambda wc: estimate_command(wc.run, shear_steps(wc)),
+        what=lambda wc: RUN_SPECS[wc.run].path,
     threads: config["threads"]
     priority: 5
     resources:
         mem_mb=2000,
         runtime=lambda wc: runtime_minutes(shear_steps(wc)),
     message:
-        "Shearing sample n={wildcards.porosity} along {wildcards.path} to "
+        "Shearing {input.sample} along {params.what} to "
         f"eps_dev={config['eps_dev_end']:g} -> {{output}}; progress in {{log}}"
     shell:
         # A run stopped part-way (a kill, a full disk) continues from its

@@ -179,6 +179,85 @@ properties:
           true: a rebuilt engine makes every sample and run out of date (correct, the
           default); false: existing samples and runs are kept after a rebuild
 
+  studies:
+    description: >
+      studies that vary the base experiment along one axis each, every one a
+      target of its own (snakemake -j2 study_rate, study_replicates,
+      study_tangential, study_preparation; all of them: studies), with its
+      outputs under results/studies/NAME/
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      sweep:
+        description: >
+          porosities run by the rate and preparation studies beside the base
+          ones, to locate where the response changes class
+        type: array
+        default: []
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      rate:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          factors:
+            description: factors on every strain path's rates (1 = the base runs)
+            type: array
+            minItems: 1
+            default: [1, 0.3, 0.1]
+            items: {type: number, exclusiveMinimum: 0}
+          replicates:
+            description: replicate sets per factor (the base samples are set 1)
+            type: integer
+            minimum: 1
+            default: 3
+          convergence:
+            description: >
+              when the two slowest rates agree (per run, medians over replicates):
+              RF < 1 onset and peak q within these relative differences, eps_dev
+              of the minimum RF within this absolute difference, the same class
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              onset: {type: number, exclusiveMinimum: 0, default: 0.25}
+              peak_q: {type: number, exclusiveMinimum: 0, default: 0.15}
+              min_rf_eps_dev: {type: number, exclusiveMinimum: 0, default: 0.02}
+      replicates:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          count:
+            description: replicate sets (independent samples per porosity; the base ones are set 1)
+            type: integer
+            minimum: 1
+            default: 3
+      tangential:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          laws:
+            type: array
+            minItems: 1
+            default: [mindlin_deresiewicz, mindlin_noslip]
+            items: {enum: [mindlin_deresiewicz, mindlin_noslip]}
+          replicates: {type: integer, minimum: 1, default: 1}
+      preparation:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          protocols:
+            description: preparation protocols (prepare.protocol) for the same target porosities
+            type: array
+            minItems: 1
+            default: [arrested, converged]
+            items: {enum: [arrested, converged]}
+          replicates: {type: integer, minimum: 1, default: 1}
+
   schedule:
     description: how the workflow estimates its engine jobs' times
     type: object

@@ -1,0 +1,243 @@
+"""The studies' figures (PNG + PDF, the style of Figures 1-7).
+
+Each study draws what its axis changes:
+
+=======================================  ===========================================
+``rate_stress_paths``                    q-p' at every rate, loosest and densest sample
+``rate_onset_vs_inertial``               RF < 1 onset against the inertial number
+``rate_sliding_vs_inertial``             sliding fraction at eps_dev 5e-4 against it
+``replicates_rf_bands``                  RF(eps_dev): median and range over replicates
+``tangential_q`` / ``tangential_rf``     the contact laws side by side
+``preparation_q`` / ``preparation_rf``   the preparation protocols side by side
+``preparation_structure``                their Z and rattler fractions at the start
+=======================================  ===========================================
+
+Stress axes are in kPa on a logarithmic scale where the loose samples' tens
+of kPa and the dense ones' MPa share a panel.
+"""
+
+import math
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .figures import STYLE, _save, porosity_colors  # noqa: E402
+from .io import path_sort_key, porosity_label, read_run  # noqa: E402
+from .study import SMALL_STRAIN, group_runs  # noqa: E402
+
+KPA = 1e-3
+LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1)))
+
+
+def _paths(result):
+    return sorted({r.path for r in result.runs}, key=path_sort_key)
+
+
+def _porosities(result):
+    return sorted({r.porosity for r in result.runs}, reverse=True)
+
+
+def _files(result, condition, path, porosity):
+    return [r.file for r in group_runs(result).get((condition, path, porosity), [])]
+
+
+def _first_run(result, condition, path, porosity):
+    files = _files(result, condition, path, porosity)
+    return read_run(files[0]) if files else None
+
+
+def _grid(nrows, ncols, **kw):
+    return plt.subplots(nrows, ncols, figsize=(4.4 * ncols, 3.6 * nrows + 0.6), squeeze=False,
+                        constrained_layout=True, **kw)
+
+
+def _log_q(ax):
+    ax.set_yscale("log")
+    ax.set_ylim(bottom=1.0)
+
+
+def stress_paths_by_condition(result, stem_prefix):
+    """q-p' of the loosest and the densest sample of each path, one curve per condition."""
+    porosities = _porosities(result)
+    chosen = [porosities[0], porosities[-1]] if len(porosities) > 1 else porosities
+    paths = _paths(result)
+    fig, axes = _grid(len(paths), len(chosen))
+    for i, path in enumerate(paths):
+        for j, n in enumerate(chosen):
+            ax = axes[i][j]
+            for k, cond in enumerate(result.conditions):
+                run = _first_run(result, cond["key"], path, n)
+                if run is None:
+                    continue
+                ax.plot(run.data["p"] * KPA, run.data["q"] * KPA, linestyle=LINESTYLES[k % len(LINESTYLES)],
+                        label=cond["label"])
+            ax.set(title=f"{path}, {porosity_label(n)}", xlabel="p' (kPa)", ylabel="q (kPa)")
+            ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+            _log_q(ax)
+            ax.legend(fontsize=8)
+    fig.suptitle("Stress paths (replicate set 1; log axes)")
+    return {f"{stem_prefix}_stress_paths": fig}
+
+
+def _against_inertial(result, quantity, ylabel, title, log_y):
+    paths = _paths(result)
+    colors = porosity_colors(_porosities(result))
+    fig, axes = _grid(1, len(paths))
+    groups = group_runs(result)
+    for ax, path in zip(axes[0], paths):
+        for n in _porosities(result):
+            xs, ys, lo, hi = [], [], [], []
+            for cond in result.conditions:
+                runs = groups.get((cond["key"], path, n), [])
+                values = [quantity(r) for r in runs]
+                values = [v for v in values if v is not None and math.isfinite(v)]
+                if not runs or not values:
+                    continue
+                xs.append(float(np.median([r.inertial_start for r in runs])))
+                ys.append(float(np.median(values)))
+                lo.append(ys[-1] - min(values))
+                hi.append(max(values) - ys[-1])
+            if xs:
+                order = np.argsort(xs)
+                ax.errorbar(np.array(xs)[order], np.array(ys)[order],
+                            yerr=[np.array(lo)[order], np.array(hi)[order]], marker="o", capsize=3,
+                            color=colors[n], label=porosity_label(n))
+        ax.set_xscale("log")
+        if log_y:
+            ax.set_yscale("log")
+        ax.set(title=path, xlabel="inertial number at the start, I (-)", ylabel=ylabel)
+        ax.legend(fontsize=8, title="median, range over replicates")
+    fig.suptitle(title)
+    return fig
+
+
+def rate_figures(result):
+    figs = stress_paths_by_condition(result, "rate")
+    figs["rate_onset_vs_inertial"] = _against_inertial(
+        result, lambda r: r.onset, "RF < 1 onset, eps_dev (-)",
+        "RF < 1 onset against the inertial number (never below 1: not drawn)", log_y=True)
+    figs["rate_sliding_vs_inertial"] = _against_inertial(
+        result, lambda r: r.f_small, f"sliding fraction f at eps_dev {SMALL_STRAIN:g} (-)",
+        "Sliding contacts early in the run against the inertial number", log_y=False)
+    return figs
+
+
+def _common_grid(runs_data, key):
+    end = min(float(d["eps_dev"].iloc[-1]) for d in runs_data)
+    grid = np.concatenate([np.linspace(0.0, min(0.01, end), 200), np.linspace(min(0.01, end), end, 300)[1:]])
+    return grid, np.array([np.interp(grid, d["eps_dev"], d[key]) for d in runs_data])
+
+
+def replicate_bands(result, key="RF", ylabel="RF (-)", stem="replicates_rf_bands"):
+    """Per porosity and path: the median curve and the min-max band over every
+    run of the study at that path and porosity (its replicate sets)."""
+    porosities = _porosities(result)
+    paths = _paths(result)
+    ncols = min(3, len(porosities))
+    nrows = math.ceil(len(porosities) / ncols)
+    fig, axes = _grid(nrows, ncols, sharex=True)
+    by_key = {}
+    for r in result.runs:
+        by_key.setdefault((r.path, r.porosity), []).append(r.file)
+    for ax, n in zip(axes.flat, porosities):
+        for k, path in enumerate(paths):
+            files = by_key.get((path, n), [])
+            if not files:
+                continue
+            data = [read_run(f).data for f in files]
+            grid, values = _common_grid(data, key)
+            ax.fill_between(grid, values.min(axis=0), values.max(axis=0), alpha=0.25, color=f"C{k}")
+            ax.plot(grid, np.median(values, axis=0), color=f"C{k}", label=f"{path} ({len(files)} runs)")
+        if key == "RF":
+            ax.axhline(1.0, color="0.25", linewidth=1.0, linestyle=(0, (4, 2)))
+        ax.set_xscale("symlog", linthresh=0.01)
+        ax.set(title=porosity_label(n), xlabel="eps_dev (-, linear below 0.01)", ylabel=ylabel)
+        ax.legend(fontsize=8)
+    for ax in list(axes.flat)[len(porosities):]:
+        ax.set_visible(False)
+    fig.suptitle(f"{ylabel.split(' ')[0]} over replicates: median and range")
+    return {stem: fig}
+
+
+def side_by_side(result, stem_prefix):
+    """q and RF against eps_dev per porosity, one line style per condition."""
+    porosities = _porosities(result)
+    paths = _paths(result)
+    colors = porosity_colors(porosities)
+    figs = {}
+    for kind, key, ylabel in (("q", "q", "q (kPa)"), ("rf", "RF", "RF (-)")):
+        fig, axes = _grid(1, len(paths), sharey=True)
+        for ax, path in zip(axes[0], paths):
+            for k, cond in enumerate(result.conditions):
+                for n in porosities:
+                    run = _first_run(result, cond["key"], path, n)
+                    if run is None:
+                        continue
+                    y = run.data[key] * (KPA if key == "q" else 1.0)
+                    ax.plot(run.data["eps_dev"], y, color=colors[n], linestyle=LINESTYLES[k % len(LINESTYLES)],
+                            label=f"{cond['label']}, {porosity_label(n)}" if k == 0 or n == porosities[0] else None)
+            if key == "q":
+                _log_q(ax)
+            else:
+                ax.axhline(1.0, color="0.25", linewidth=1.0, linestyle=(0, (4, 2)))
+            ax.set_xscale("symlog", linthresh=0.01)
+            ax.set(title=path, xlabel="eps_dev (-, linear below 0.01)", ylabel=ylabel)
+        handles, labels = axes[0][0].get_legend_handles_labels()
+        axes[0][-1].legend(handles, labels, fontsize=6, ncol=1 + len(labels) // 8)
+        fig.suptitle(" vs ".join(c["label"] for c in result.conditions) + " (line style), replicate set 1")
+        figs[f"{stem_prefix}_{kind}"] = fig
+    return figs
+
+
+def preparation_structure(result):
+    """Z and the rattler fraction at the start of the runs, per protocol and porosity."""
+    fig, axes = _grid(1, 2)
+    for k, cond in enumerate(result.conditions):
+        runs = [r for r in result.runs if r.condition == cond["key"] and r.path == _paths(result)[0]]
+        by_n = {}
+        for r in runs:
+            by_n.setdefault(r.porosity, []).append(r)
+        ns = sorted(by_n)
+        for ax, attr, label in ((axes[0][0], "z_start", "Z at the start (-)"),
+                                (axes[0][1], "rattlers_start", "rattler fraction at the start (-)")):
+            med = [np.nanmedian([getattr(r, attr) for r in by_n[n]]) for n in ns]
+            ax.plot(ns, med, marker="os^v"[k % 4], linestyle=LINESTYLES[k % len(LINESTYLES)], label=cond["label"])
+            ax.set(xlabel="porosity n (-)", ylabel=label)
+    for ax in axes[0]:
+        ax.legend(fontsize=8)
+    fig.suptitle("The samples' structure at equal porosity")
+    return {"preparation_structure": fig}
+
+
+def study_figures(result):
+    """name -> figure for the study's axis."""
+    if result.study == "rate":
+        return rate_figures(result)
+    if result.study == "replicates":
+        return replicate_bands(result)
+    if result.study == "tangential":
+        return side_by_side(result, "tangential")
+    if result.study == "preparation":
+        figs = side_by_side(result, "preparation")
+        figs.update(preparation_structure(result))
+        return figs
+    return {}
+
+
+def write_study_figures(result, outdir):
+    """Draw and save the study's figures; [(png path, caption)]."""
+    os.makedirs(outdir, exist_ok=True)
+    out = []
+    with plt.rc_context(STYLE):
+        for stem, fig in study_figures(result).items():
+            title = fig._suptitle.get_text() if fig._suptitle is not None else stem
+            _save(fig, outdir, stem)
+            out.append((os.path.join(outdir, f"{stem}.png"), title))
+    return out
+

@@ -1,0 +1,215 @@
+"""The studies' reports: one per study, and one over all of them that opens
+with "Which claims hold, under what" (every claim under every condition).
+
+Rendered from blocks by report.render_markdown / render_html, like the base
+report; a study's numbers are read back from its ``result.json``.
+"""
+
+import dataclasses
+import json
+import math
+import os
+
+from .atomic import write_text
+from .claims import DECIDING
+from .errors import AnalysisError
+from .report import render_html, render_markdown
+from .study import ClaimCell, RunNumbers, StudyResult, convergence_rows, summary_rows, transition_rows
+
+AXES = {
+    "rate": "the strain rate (factors on every strain path's rates; the inertial number follows)",
+    "replicates": "independent samples of the same porosities (other gas seeds, each calibrated)",
+    "tangential": "the tangential contact law, on the same samples",
+    "preparation": "the preparation protocol, for the same target porosities",
+}
+
+PAPER_TRANSITIONS = (
+    "The paper: liquefaction for n >= 0.414 and temporary liquefaction for n <= 0.411 on both paths "
+    "(the change between 0.414 and 0.411); no flow only for n = 0.405 under UPS (between 0.408 and 0.405).")
+
+
+# ------------------------------------------------------------- persistence
+
+
+def save_result(result, file):
+    write_text(file, json.dumps(dataclasses.asdict(result), indent=1, default=float) + "\n")
+
+
+def load_result(file):
+    try:
+        with open(file, encoding="utf-8") as fh:
+            d = json.load(fh)
+    except FileNotFoundError:
+        raise AnalysisError(f"{file}: no such file (run the study first)") from None
+    return StudyResult(study=d["study"], settings=d["settings"], conditions=d["conditions"],
+                       runs=[RunNumbers(**r) for r in d["runs"]], cells=[ClaimCell(**c) for c in d["cells"]],
+                       claims=[tuple(c) for c in d["claims"]])
+
+
+# ------------------------------------------------------------------ format
+
+
+def _g(v, fmt=".3g"):
+    if isinstance(v, str):
+        return v
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, fmt)
+
+
+def _range(row, q, fmt=".3g", scale=1.0):
+    med, lo, hi = (row[f"{q}_{s}"] for s in ("median", "min", "max"))
+    if any(isinstance(v, float) and math.isnan(v) for v in (med, lo, hi)):
+        return "-"
+    text = format(med * scale, fmt)
+    return text if row["sets"] == 1 or lo == hi else f"{text} [{lo * scale:{fmt}}-{hi * scale:{fmt}}]"
+
+
+def _cell(c):
+    if c.holds is None:
+        return "n/a"
+    verdict = "yes" if c.holds else "no"
+    value = _g(c.value)
+    return f"{verdict} {c.held}/{c.tested} ({value})" if c.tested > 1 else f"{verdict} ({value})"
+
+
+# ------------------------------------------------------------------ blocks
+
+
+def matrix_blocks(results):
+    """Claims x conditions over one or several studies."""
+    columns = [(r, c) for r in results for c in r.conditions]
+    claims = results[0].claims
+    header = ["claim"] + [c["label"] if len(results) == 1 else f"{r.study}: {c['label']}" for r, c in columns]
+    cells = {(r.study, c.claim, c.condition): c for r in results for c in r.cells}
+    rows = []
+    for claim_id, _, _ in claims:
+        rows.append([claim_id] + [_cell(cells[(r.study, claim_id, c["key"])])
+                                  if (r.study, claim_id, c["key"]) in cells else "-" for r, c in columns])
+    functions = {cid: fn for cid, _, fn in claims}
+    deciding = [f"{cid}: {DECIDING.get(fn, '')}" for cid, fn in functions.items()]
+    return [("table", header, rows),
+            ("p", "A cell: whether the claim holds (in k of K replicate sets: it holds under the condition "
+                  "when it holds in more than half), and in brackets the median over the sets of the "
+                  "number that decides it:"),
+            ("list", deciding)]
+
+
+def failing_everywhere_blocks(results):
+    """Every claim that fails under every condition, with the numbers of the
+    condition that came closest (the checks' own statement of what fails)."""
+    blocks = []
+    for claim_id, quote, function in results[0].claims:
+        cells = [c for r in results for c in r.cells if c.claim == claim_id and c.holds is not None]
+        if not cells or any(c.holds for c in cells):
+            continue
+        values = [c.value for c in cells if not math.isnan(c.value)]
+        spread = f"{min(values):.3g} to {max(values):.3g}" if values else "-"
+        best = max(cells, key=lambda c: c.held / max(c.tested, 1))
+        fails = best.summary.split("| FAILS:", 1)[-1].strip() if "| FAILS:" in best.summary else best.summary
+        blocks.append(("p", f"{claim_id} fails under all {len(cells)} conditions: "
+                            f"{DECIDING.get(function, 'its deciding number')} {spread}. "
+                            f"Under {best.condition} ({best.held}/{best.tested} sets): {fails}"))
+    if not blocks:
+        blocks = [("p", "Every claim holds under at least one condition.")]
+    return blocks
+
+
+def summary_blocks(result):
+    rows = summary_rows(result)
+    labels = {c["key"]: c["label"] for c in result.conditions}
+    table = [[labels[r["condition"]], r["path"], f"{r['porosity']:.4g}", r["sets"], r["class"],
+              r["classes"] if r["sets"] > 1 else "", _range(r, "onset"), _range(r, "peak_q", ".4g", 1e-3),
+              _range(r, "min_rf", ".3f"), _range(r, "min_rf_eps_dev", ".3g"), _range(r, "inertial_start", ".2g"),
+              _range(r, "f_small", ".2f"), _range(r, "z_start", ".3f"), _range(r, "rattlers_start", ".3f")]
+             for r in rows]
+    return [("table", ["condition", "path", "porosity", "sets", "class", "classes (count)", "RF < 1 onset",
+                       "peak q (kPa)", "min RF", "at eps_dev", "I at start", "f at eps_dev 5e-4",
+                       "Z at start", "rattlers at start"], table),
+            ("p", "Median over the replicate sets, their range in brackets; class: the majority class "
+                  "(ties go to the more liquefiable one); RF < 1 onset '-': RF stays >= 1 in every set.")]
+
+
+def convergence_blocks(result):
+    rows = convergence_rows(result)
+    if not rows:
+        return [("p", "Convergence needs two rates or more.")]
+    blocks = []
+    by_quantity = {}
+    for r in rows:
+        by_quantity.setdefault(r["quantity"], []).append(r)
+    slowest, nxt = rows[0]["slowest"], rows[0]["next_slowest"]
+    items = []
+    for quantity, rs in by_quantity.items():
+        ok = sum(r["converged"] for r in rs)
+        items.append(f"{quantity}: {nxt} and {slowest} agree ({rs[0]['rule']}) in {ok} of {len(rs)} runs"
+                     + ("" if ok == len(rs) else ": not converged for " + ", ".join(
+                         f"{r['path']} n={r['porosity']:.4g} ({_g(r['at_next_slowest'])} vs "
+                         f"{_g(r['at_slowest'])})" for r in rs if not r["converged"])))
+    blocks.append(("list", items))
+    # The base results (factor 1) beside the slowest.
+    base = [c for c in result.conditions if float(c["value"]) == 1.0]
+    if base and base[0]["key"] not in (slowest, nxt):
+        from .study import group_runs, majority_class
+        groups = group_runs(result)
+        notes = []
+        for (cond, path, n), runs in groups.items():
+            if cond != base[0]["key"] or (slowest, path, n) not in groups:
+                continue
+            slow = groups[(slowest, path, n)]
+            if majority_class(runs) != majority_class(slow):
+                notes.append(f"{path} n={n:.4g}: {majority_class(runs)} at the base rate, "
+                             f"{majority_class(slow)} at {slowest}")
+        blocks.append(("p", "The base results (the paper's rate) beside the slowest rate: "
+                            + ("; ".join(notes) + " (not converged in class)." if notes
+                               else "the same class in every run.")))
+    return blocks
+
+
+def transition_blocks(result):
+    rows = transition_rows(result)
+    labels = {c["key"]: c["label"] for c in result.conditions}
+    table = [[labels[r["condition"]], r["path"], f"{r['looser']:.4g} ({r['looser_class']})",
+              f"{r['denser']:.4g} ({r['denser_class']})", r["sets"]] for r in rows]
+    return [("table", ["condition", "path", "looser side", "denser side", "sets"], table),
+            ("p", "Where the majority class changes between adjacent porosities (loosest first). "
+                  + PAPER_TRANSITIONS)]
+
+
+def study_blocks(result, figures):
+    blocks = [("h2", f"Study: {result.study}"),
+              ("p", f"Varied: {AXES.get(result.study, result.study)}. Conditions: "
+                    + ", ".join(c["label"] for c in result.conditions) + "; "
+                    f"{len(result.runs)} runs.")]
+    blocks += [("h3", "Which claims hold, under what")] + matrix_blocks([result])
+    blocks += [("h3", "Runs by condition")] + summary_blocks(result)
+    if result.study == "rate":
+        blocks += [("h3", "Convergence in the rate")] + convergence_blocks(result)
+    if result.study in ("rate", "preparation"):
+        blocks += [("h3", "Where the response changes class")] + transition_blocks(result)
+    blocks += [("figure", png, caption) for png, caption in figures]
+    return blocks
+
+
+def write_study_report(result, figures, md, html):
+    blocks = [("h1", f"quicksand study: {result.study}")] + study_blocks(result, figures)
+    _write(blocks, md, html)
+
+
+def write_combined_report(results, figures_by_study, md, html):
+    """All studies: the matrix over every condition first, then each study."""
+    results = sorted(results, key=lambda r: list(AXES).index(r.study) if r.study in AXES else 99)
+    blocks = [("h1", "Which of Gong (2015)'s claims hold, and under what"),
+              ("p", "Every claim of paper/claims.yaml checked under every condition of every study "
+                    "(each study varies the base experiment along one axis)."),
+              ("h2", "Which claims hold, under what")] + matrix_blocks(results)
+    blocks += [("h2", "Claims that fail under every condition")] + failing_everywhere_blocks(results)
+    for r in results:
+        blocks += study_blocks(r, figures_by_study.get(r.study, []))
+    _write(blocks, md, html)
+
+
+def _write(blocks, md, html):
+    if md:
+        write_text(md, render_markdown(blocks, os.path.dirname(os.path.abspath(md))))
+    if html:
+        write_text(html, render_html(blocks))
+
