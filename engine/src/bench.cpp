@@ -59,7 +59,11 @@ long peak_rss_kib() {
 int bench_command(const BenchOptions& o) {
   EngineSettings engine;
   if (!o.tangential.empty())  // checked before any work
-    engine.law = parse_tangential_law(o.tangential, "bench: --tangential");
+    try {
+      engine.contact = ContactModel::with_tangential(o.tangential);
+    } catch (const Error& e) {
+      throw Error(std::string("bench: --tangential: ") + e.what());
+    }
   omp_set_num_threads(o.threads.value_or(1));
   System base = o.sample_path.empty() ? quick_sample(engine) : load_sample(o.sample_path, engine);
   System s = replicate(base, o.replicate);
@@ -68,12 +72,12 @@ int bench_command(const BenchOptions& o) {
   // As a run steps between its outputs: unmeasured steps (no per-pair
   // results stored), but the last (the contact count below measures).
   for (int i = 0; i < 50; ++i) s.advance(utc, false);  // warm-up
-  s.phases.reset(static_cast<std::size_t>(omp_get_max_threads()));
+  s.stepper().phases.reset(static_cast<std::size_t>(omp_get_max_threads()));
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t i = 0; i < o.steps; ++i) s.advance(utc, i + 1 == o.steps);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const StepPhases phases = s.phases;  // the timed steps' alone
-  s.phases = StepPhases{};
+  const StepPhases phases = s.stepper().phases;  // the timed steps' alone
+  s.stepper().phases = StepPhases{};
   const Coordination c = coordination(s);
   const double n = static_cast<double>(s.particles.size());
   std::printf(
@@ -81,7 +85,7 @@ int bench_command(const BenchOptions& o) {
       "refreshes %llu  tangential %s\n",
       s.particles.size(), omp_get_max_threads(), static_cast<long long>(o.steps), c.contacts, s.neighbors.size(),
       s.neighbors.candidates.size(), static_cast<unsigned long long>(s.neighbors.builds),
-      static_cast<unsigned long long>(s.neighbors.refreshes), to_string(s.law));
+      static_cast<unsigned long long>(s.neighbors.refreshes), s.contact.tangential_name());
   // The peak memory of a run includes its list rebuilds (the old and the new
   // pairs side by side), which a short timed stretch may not reach: one
   // more, untimed, and a step after it.

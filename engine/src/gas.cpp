@@ -24,7 +24,7 @@ System make_gas(const std::vector<double>& radii, double gas_porosity, const Eng
                 std::uint64_t seed) {
   System s;
   s.material = engine.material;
-  s.law = engine.law;
+  s.contact = engine.contact;
   s.particles.resize_with_radii(radii, s.material);
   const double side = std::cbrt(s.particles.solid_volume() / (1.0 - gas_porosity));
   s.cell = Cell(Mat3::Identity() * side);

@@ -13,12 +13,12 @@ namespace qs {
 System replicate(const System& base, int k) {
   if (k < 1) throw Error("replicate: k must be >= 1, got " + std::to_string(k));
   if (k == 1) return base;
-  base.require_measurable("the state to replicate");  // (not half a kick behind)
+  base.pair_results();  // (the state complete: not half a kick behind)
   const Particles& bp = base.particles;
   const std::size_t n = bp.size();
   System s;
   s.material = base.material;
-  s.law = base.law;
+  s.contact = base.contact;
   s.dt = base.dt;
   const auto tile_of = [k](int x, int y, int z) { return static_cast<std::size_t>((x * k + y) * k + z); };
   std::vector<double> radii;

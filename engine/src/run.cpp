@@ -93,14 +93,14 @@ void check_sane(const Observables& o, const System& s, const GuardSettings& guar
   if (!std::isfinite(o.p) || !std::isfinite(o.q) || !std::isfinite(o.kinetic_energy) || !o.stress.allFinite())
     throw Error("run: non-finite stress or energy at step " + std::to_string(o.step) +
                 " (time step too large or particles overlapping badly)");
-  s.require_measurable("the overlap guard");
   const NeighborList& nl = s.neighbors;
+  const std::vector<double>& overlap = s.pair_results().overlap;
   const double limit = guards.max_overlap_fraction;
   for (std::size_t c = 0; c < nl.size(); ++c) {
     const double r = std::min(s.particles.radius[nl.first[c]], s.particles.radius[nl.second[c]]);
-    if (s.pair_overlap[c] > limit * r)
+    if (overlap[c] > limit * r)
       throw Error("run: particles " + std::to_string(nl.first[c]) + " and " + std::to_string(nl.second[c]) +
-                  " overlap by " + std::to_string(s.pair_overlap[c] / r) + " of the radius at step " +
+                  " overlap by " + std::to_string(overlap[c] / r) + " of the radius at step " +
                   std::to_string(o.step) + ", p' " + std::to_string(o.p / 1e3) + " kPa (limit " +
                   std::to_string(limit) + ", guards.max_overlap_fraction)");
   }
@@ -291,7 +291,7 @@ int run_command(const RunOptions& opt) {
                       (stop.time && sys.time >= *stop.time) || (stop.converged && control->converged());
     if (done) break;
     // (A signal after an unmeasured step: the next one is measurable.)
-    if (stop_requested() && sys.measurable()) {
+    if (stop_requested() && sys.complete()) {
       save_checkpoint();
       progress.finish();
       std::fprintf(stderr, "dem run: stopped by signal at step %llu; checkpoint %s (continue with --resume)\n",

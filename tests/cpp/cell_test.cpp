@@ -19,7 +19,7 @@ System sparse_spheres(const Mat3& h) {
   const double r = 0.15e-3;
   std::vector<Vec3> x = {Vec3(0.1, 0.2, 0.3), Vec3(0.6, 0.7, 0.15), Vec3(0.35, 0.85, 0.65), Vec3(0.8, 0.4, 0.9)};
   for (auto& v : x) v = h * v;
-  return make_system(mat, TangentialLaw::mindlin_deresiewicz, {r, r, 1.1 * r, 0.9 * r}, x, h,
+  return make_system(mat, with_law("mindlin_deresiewicz"), {r, r, 1.1 * r, 0.9 * r}, x, h,
                      0.2 * rayleigh(mat, 0.9 * r), 0.1 * 2 * r);
 }
 
@@ -47,7 +47,7 @@ TEST(Cell, PureVelocityGradientLeavesFractionalCoordinatesBitFixed) {
           << "particle " << i << " moved in fractional coordinates (variant " << variant << ")";
       EXPECT_EQ(s.particles.u[i].norm(), 0.0);
     }
-    EXPECT_EQ(s.neighbors.size() == 0 || s.pair_overlap[0] == 0.0, true);
+    EXPECT_EQ(s.neighbors.size() == 0 || s.pair_results().overlap[0] == 0.0, true);
   }
 }
 
@@ -128,7 +128,7 @@ TEST(Cell, ContactAcrossPeriodicBoundaryEqualsContactInside) {
                                Vec3(1.0 - half, 0.75, 0.5), Vec3(half, 0.75, 0.5)};
     std::vector<Vec3> x;
     for (auto& v : sfrac) x.push_back(h0 * v);
-    System s = make_system(mat, law ? TangentialLaw::mindlin_noslip : TangentialLaw::mindlin_deresiewicz,
+    System s = make_system(mat, law ? with_law("mindlin_noslip") : with_law("mindlin_deresiewicz"),
                            {r, r, r, r}, x, h0, dt, 0.2 * r);
     for (int p : {0, 2}) {
       s.particles.u[p] = Vec3(0.5 * v, 0.3 * v, -0.1 * v);
@@ -147,11 +147,11 @@ TEST(Cell, ContactAcrossPeriodicBoundaryEqualsContactInside) {
       const long a = find_pair(s, 0, 1), b = find_pair(s, 2, 3);
       ASSERT_GE(a, 0);
       ASSERT_GE(b, 0);
-      const Vec3 fa = s.pair_force[a], fb = s.pair_force[b];
+      const Vec3 fa = s.pair_results().force[a], fb = s.pair_results().force[b];
       fmax = std::max(fmax, fa.norm());
       worst = std::max(worst, (fa - fb).norm());
-      touching += s.pair_overlap[a] > 0.0;
-      EXPECT_EQ(s.pair_overlap[a] > 0.0, s.pair_overlap[b] > 0.0) << "step " << k;
+      touching += s.pair_results().overlap[a] > 0.0;
+      EXPECT_EQ(s.pair_results().overlap[a] > 0.0, s.pair_results().overlap[b] > 0.0) << "step " << k;
     }
     std::printf("  law %d: %d touching steps, max |F_A - F_B| / max |F| = %.2e\n", law, touching, worst / fmax);
     EXPECT_GT(touching, 200);

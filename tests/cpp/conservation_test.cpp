@@ -25,7 +25,7 @@ double momentum_scale(const System& s) {
 // every per-particle force sum may be off by one ulp.
 double roundoff_budget(const System& s) {
   double f = 0.0;
-  for (std::size_t c = 0; c < s.neighbors.size(); ++c) f += 2.0 * s.pair_force[c].norm();
+  for (std::size_t c = 0; c < s.neighbors.size(); ++c) f += 2.0 * s.pair_results().force[c].norm();
   return 4.0 * std::numeric_limits<double>::epsilon() * (momentum_scale(s) + s.dt * f);
 }
 
@@ -37,7 +37,7 @@ TEST(Conservation, FrictionlessElasticPackingConservesEnergyAndMomentum) {
   // Velocity Verlet's energy error is a bounded O(dt^2) fluctuation (about
   // 1e-3 at a Rayleigh fraction of 0.1 here, 4x less at half the step);
   // 0.02 brings it well under 1e-4.
-  System s = dense_packing(mat, TangentialLaw::mindlin_deresiewicz, ps, 0.02);
+  System s = dense_packing(mat, with_law("mindlin_deresiewicz"), ps, 0.02);
   s.initialize();
   FixedCell fixed;
   const double E0 = s.kinetic_energy() + s.elastic_energy();
@@ -72,7 +72,7 @@ TEST(Conservation, FrictionalDampedPackingConservesMomentumAndDissipates) {
   ps.nc = 2;
   ps.v_rms = 1.0e-6;
   ps.w_rms = 1.0e-6 / ps.r;
-  for (TangentialLaw law : {TangentialLaw::mindlin_noslip, TangentialLaw::mindlin_deresiewicz}) {
+  for (ContactModel law : {with_law("mindlin_noslip"), with_law("mindlin_deresiewicz")}) {
     System s = dense_packing(mat, law, ps, 0.1);
     s.initialize();
     FixedCell fixed;
@@ -85,7 +85,7 @@ TEST(Conservation, FrictionalDampedPackingConservesMomentumAndDissipates) {
       if (k % 10 == 0) worst_p = std::max(worst_p, s.fluctuation_momentum().norm() / momentum_scale(s));
     }
     const double E1 = s.kinetic_energy() + s.elastic_energy();
-    std::printf("  %s: max |P|/sum m|u| = %.2e, E/E0 = %.3f\n", to_string(law), worst_p, E1 / E0);
+    std::printf("  %s: max |P|/sum m|u| = %.2e, E/E0 = %.3f\n", law.tangential_name(), worst_p, E1 / E0);
     EXPECT_LT(worst_p, 1e-11);
     EXPECT_LT(E1, E0) << "friction and damping must dissipate";
   }

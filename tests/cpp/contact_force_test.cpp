@@ -51,7 +51,7 @@ Expected by_hand(const System& s, double beta, double mu, bool sliding) {
 }
 
 struct Case {
-  TangentialLaw law;
+  ContactModel law;
   double vt_scale;  // tangential speed relative to the normal one
   bool sliding;
 };
@@ -83,7 +83,7 @@ TEST_P(ContactPipeline, ForcesAndTorquesMatchTheFormulas) {
   EXPECT_EQ(static_cast<bool>(s.neighbors.state[pc].sliding), cs.sliding);
   const Expected e = by_hand(s, beta, mu, cs.sliding);
   const double scale = e.force_on_0.norm();
-  EXPECT_LT((s.pair_force[pc] - e.force_on_0).norm(), 1e-12 * scale) << s.pair_force[pc].transpose() << " vs "
+  EXPECT_LT((s.pair_results().force[pc] - e.force_on_0).norm(), 1e-12 * scale) << s.pair_results().force[pc].transpose() << " vs "
                                                                       << e.force_on_0.transpose();
   EXPECT_LT((s.particles.force[0] - e.force_on_0).norm(), 1e-12 * scale);
   EXPECT_LT((s.particles.force[1] + e.force_on_0).norm(), 1e-12 * scale);
@@ -109,7 +109,7 @@ TEST(ContactPipelineBits, SameBitsAsTheEigenExpressionWithAFullVelocityGradient)
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   int compared = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    System s = two_spheres(mat, TangentialLaw::mindlin_noslip, r, 1.2 * r, -2e-3 * r, 14.0 * r, dt);
+    System s = two_spheres(mat, with_law("mindlin_noslip"), r, 1.2 * r, -2e-3 * r, 14.0 * r, dt);
     const Vec3 c = s.cell.to_cartesian(0.5 * (s.particles.s[0] + s.particles.s[1]));
     const Vec3 dir = Vec3(uni(rng), uni(rng), uni(rng)).normalized();
     const double dist = 2.2 * r - (1.0 + uni(rng)) * 1e-3 * r;
@@ -152,7 +152,7 @@ TEST(ContactPipelineBits, SameBitsAsTheEigenExpressionWithAFullVelocityGradient)
     Vec3 f = t;
     if (!sliding) f += 2.0 * beta * std::sqrt(m_eff * kt) * vt;
     const Vec3 expected = f - n_total * n;
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(s.pair_force[pc][k], expected[k]) << "trial " << trial << ", component " << k;
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(s.pair_results().force[pc][k], expected[k]) << "trial " << trial << ", component " << k;
     ++compared;
   }
   EXPECT_EQ(compared, 300);
@@ -166,7 +166,7 @@ TEST(ContactPipelineHistory, NoSlipLeavesTheBranchMemoryAsItWas) {
   const double beta = 0.05, mu = 0.5, r = 0.15e-3;
   const Material mat = glass(mu, beta, 5e12);
   const double dt = 0.2 * rayleigh(mat, r);
-  for (TangentialLaw law : {TangentialLaw::mindlin_noslip, TangentialLaw::mindlin_deresiewicz}) {
+  for (ContactModel law : {with_law("mindlin_noslip"), with_law("mindlin_deresiewicz")}) {
     System s = two_spheres(mat, law, r, 1.2 * r, -2e-3 * r, 14.0 * r, dt);
     s.particles.u[1] = Vec3(0.0, 1e-6, 0.0);
     s.particles.omega[0] = Vec3(3e-3, 0.0, 0.0) / r;  // turns the contact plane's directions
@@ -182,7 +182,7 @@ TEST(ContactPipelineHistory, NoSlipLeavesTheBranchMemoryAsItWas) {
     st.t_2star = -2e-9;
     st.mode = 2;
     for (int k = 0; k < 20; ++k) s.compute_forces(dt);
-    if (law == TangentialLaw::mindlin_noslip) {
+    if (law == with_law("mindlin_noslip")) {
       EXPECT_EQ(st.axis, axis);
       EXPECT_EQ(st.t_star, 1e-9);
       EXPECT_EQ(st.t_2star, -2e-9);
@@ -195,12 +195,12 @@ TEST(ContactPipelineHistory, NoSlipLeavesTheBranchMemoryAsItWas) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, ContactPipeline,
-                         ::testing::Values(Case{TangentialLaw::mindlin_noslip, 1.0, false},
-                                           Case{TangentialLaw::mindlin_deresiewicz, 1.0, false},
-                                           Case{TangentialLaw::mindlin_noslip, 1e4, true},
-                                           Case{TangentialLaw::mindlin_deresiewicz, 1e4, true}),
+                         ::testing::Values(Case{with_law("mindlin_noslip"), 1.0, false},
+                                           Case{with_law("mindlin_deresiewicz"), 1.0, false},
+                                           Case{with_law("mindlin_noslip"), 1e4, true},
+                                           Case{with_law("mindlin_deresiewicz"), 1e4, true}),
                          [](const auto& info) {
-                           return std::string(to_string(info.param.law)) + (info.param.sliding ? "_sliding" : "_stick");
+                           return std::string(info.param.law.tangential_name()) + (info.param.sliding ? "_sliding" : "_stick");
                          });
 
 }  // namespace

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "quicksand/contact/mindlin_deresiewicz.hpp"
+#include "quicksand/contact/tangential/mindlin_deresiewicz.hpp"
 
 TEST(CubeRoot, MatchesLibmOverTheUnitInterval) {
   std::mt19937_64 rng(3);

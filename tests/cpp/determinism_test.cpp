@@ -18,10 +18,10 @@ namespace {
 
 // shares: fixed shares of the pair work (quicksand/thread_balance.hpp), or
 // none for the adaptive balance.
-System run_utc(int threads, TangentialLaw law, std::vector<double> shares = {}) {
+System run_utc(int threads, ContactModel law, std::vector<double> shares = {}) {
   omp_set_num_threads(threads);
   System s = moving_glass_packing(3, law);  // 108 spheres
-  if (!shares.empty()) s.balance.fix(std::move(shares));
+  if (!shares.empty()) s.stepper().balance.fix(std::move(shares));
   s.initialize();
   const int steps = 400;
   const Vec3 rates = Vec3(1.0, -0.5, -0.5) * (0.05 / (steps * s.dt));  // eps_1 = 0.05
@@ -40,7 +40,7 @@ bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
 }
 
 TEST(Determinism, AnyThreadCountGivesBitIdenticalStates) {
-  for (TangentialLaw law : {TangentialLaw::mindlin_deresiewicz, TangentialLaw::mindlin_noslip}) {
+  for (ContactModel law : {with_law("mindlin_deresiewicz"), with_law("mindlin_noslip")}) {
     const System a = run_utc(1, law);
     EXPECT_GT(a.neighbors.builds, 2u);
     // Any team size, and any split of the work between the threads.
@@ -48,14 +48,14 @@ TEST(Determinism, AnyThreadCountGivesBitIdenticalStates) {
     for (std::size_t k = 0; k < splits.size(); ++k) {
       const int threads = k < 3 ? static_cast<int>(k) + 2 : static_cast<int>(splits[k].size());
       const System b = run_utc(threads, law, splits[k]);
-      const std::string what = std::string(to_string(law)) + ", " + std::to_string(threads) + " threads" +
+      const std::string what = std::string(law.tangential_name()) + ", " + std::to_string(threads) + " threads" +
                                (splits[k].empty() ? "" : " (unequal shares)") + ": ";
       EXPECT_TRUE(same_bits(a.particles.s, b.particles.s)) << what << "positions differ";
       EXPECT_TRUE(same_bits(a.particles.u, b.particles.u)) << what << "velocities differ";
       EXPECT_TRUE(same_bits(a.particles.omega, b.particles.omega)) << what << "spins differ";
       EXPECT_TRUE(same_bits(a.particles.force, b.particles.force)) << what << "forces differ";
       EXPECT_TRUE(same_bits(a.particles.torque, b.particles.torque)) << what << "torques differ";
-      EXPECT_TRUE(same_bits(a.pair_force, b.pair_force)) << what << "pair forces differ";
+      EXPECT_TRUE(same_bits(a.pair_results().force, b.pair_results().force)) << what << "pair forces differ";
       ASSERT_EQ(a.neighbors.size(), b.neighbors.size());
       std::vector<Vec3> ta, tb;
       for (std::size_t c = 0; c < a.neighbors.size(); ++c) {

@@ -113,7 +113,7 @@ class HostileSample : public ::testing::Test {
   // starting point of the contact cases, which then replace one dataset.
   void write_full() {
     PackingSpec ps;
-    System s = dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+    System s = dense_packing(glass(0.5, 0.05, 5e12), with_law("mindlin_deresiewicz"), ps, 0.2);
     s.initialize();
     ASSERT_GT(s.neighbors.size(), 10u);
     h5::Handle f = h5::create_file(path);

@@ -44,7 +44,7 @@ struct HandSet {
     x[3] = x[2] + dist(2, 3, overlaps[3]) * (0.8 * away + 0.6 * (tilt * Vec3(0, 0, 1))).normalized();
     x[4] = c + Vec3(0.3, 0.0, 0.0) * side;
     x[5] = c + Vec3(0.0, 0.35, 0.2) * side;
-    s = make_system(mat, TangentialLaw::mindlin_noslip, radii, x, side * Mat3::Identity(),
+    s = make_system(mat, with_law("mindlin_noslip"), radii, x, side * Mat3::Identity(),
                     0.1 * rayleigh(mat, 0.9 * r), 0.2 * r);
     s.initialize();
   }

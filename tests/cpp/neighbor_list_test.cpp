@@ -37,7 +37,7 @@ int check_all_touching_pairs(const System& s, int step) {
               const Vec3 dl = s.cell.h() * (ds + s.neighbors.shift[c].vector().cast<double>());
               if ((dl - d).norm() <= 1e-12 * rsum) {
                 found = true;
-                EXPECT_NEAR(s.pair_overlap[c], rsum - d.norm(), 1e-12 * rsum);
+                EXPECT_NEAR(s.pair_results().overlap[c], rsum - d.norm(), 1e-12 * rsum);
               }
             }
             EXPECT_TRUE(found) << "touching pair " << i << "-" << j << " image (" << kx << "," << ky << "," << kz
@@ -46,7 +46,7 @@ int check_all_touching_pairs(const System& s, int step) {
     }
   // No list entry claims a contact that is not there.
   int claimed = 0;
-  for (std::size_t c = 0; c < s.neighbors.size(); ++c) claimed += s.pair_overlap[c] > 0.0;
+  for (std::size_t c = 0; c < s.neighbors.size(); ++c) claimed += s.pair_results().overlap[c] > 0.0;
   EXPECT_EQ(claimed, touching) << "step " << step;
   return touching;
 }
@@ -57,7 +57,7 @@ System lively_packing() {
   ps.nc = 3;
   ps.v_rms = 1e-4;
   ps.w_rms = 1e-4 / ps.r;
-  return dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  return dense_packing(glass(0.5, 0.05, 5e12), with_law("mindlin_deresiewicz"), ps, 0.2);
 }
 
 // Shear, stretch and some spin, the traceless part dominating: a shear
@@ -96,7 +96,7 @@ TEST(NeighborList, BuildHoldsExactlyThePairsWithinReach) {
     PackingSpec ps;
     ps.nc = nc;
     ps.v_rms = 1e-4;
-    System s = dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+    System s = dense_packing(glass(0.5, 0.05, 5e12), with_law("mindlin_deresiewicz"), ps, 0.2);
     s.initialize();
     Mat3 L;
     L << 0.0, 0.4, 0.0, 0.0, 0.05, 0.1, 0.0, 0.0, -0.05;
@@ -251,7 +251,7 @@ TEST(NeighborList, HistoryCarriedOverRebuildsGivesTheSameTrajectory) {
   ps.nc = 2;
   ps.v_rms = 1e-5;
   ps.w_rms = 1e-5 / ps.r;
-  for (TangentialLaw law : {TangentialLaw::mindlin_deresiewicz, TangentialLaw::mindlin_noslip}) {
+  for (ContactModel law : {with_law("mindlin_deresiewicz"), with_law("mindlin_noslip")}) {
     System lazy = dense_packing(mat, law, ps, 0.2);
     System eager = dense_packing(mat, law, ps, 0.2);
     lazy.initialize();
@@ -275,14 +275,14 @@ TEST(NeighborList, HistoryCarriedOverRebuildsGivesTheSameTrajectory) {
     // Compare the tangential forces of all touching pairs.
     eager.compute_forces(0.0);
     for (std::size_t c = 0; c < lazy.neighbors.size(); ++c) {
-      if (lazy.pair_overlap[c] <= 0.0) continue;
+      if (lazy.pair_results().overlap[c] <= 0.0) continue;
       const long e = find_pair(eager, lazy.neighbors.first[c], lazy.neighbors.second[c]);
       ASSERT_GE(e, 0);
       const Vec3 Tl = lazy.neighbors.state[c].tangential_force, Te = eager.neighbors.state[e].tangential_force;
       dT = std::max(dT, (Tl - Te).norm());
       Tmax = std::max(Tmax, Tl.norm());
     }
-    std::printf("  %s: max position difference %.2e r, max |dT|/max|T| %.2e\n", to_string(law), dx / ps.r,
+    std::printf("  %s: max position difference %.2e r, max |dT|/max|T| %.2e\n", law.tangential_name(), dx / ps.r,
                 dT / Tmax);
     EXPECT_GT(Tmax, 0.0);
     // At most round-off from different wrapping.
@@ -297,7 +297,7 @@ TEST(NeighborList, HistoryCarriedOverRebuildsGivesTheSameTrajectory) {
 TEST(NeighborList, OpenedContactHasZeroResultsAndAFreshHistory) {
   const Material mat = glass(0.5, 0.0, 5e12);
   const double r = 0.15e-3, side = 12 * r, ov = 1e-3 * r;
-  System s = make_system(mat, TangentialLaw::mindlin_deresiewicz, {r, r, r},
+  System s = make_system(mat, with_law("mindlin_deresiewicz"), {r, r, r},
                          {Vec3(0.5 * side - r + 0.5 * ov, 0.5 * side, 0.5 * side),
                           Vec3(0.5 * side + r - 0.5 * ov, 0.5 * side, 0.5 * side),
                           Vec3(0.2 * side, 0.2 * side, 0.2 * side)},
@@ -311,7 +311,7 @@ TEST(NeighborList, OpenedContactHasZeroResultsAndAFreshHistory) {
   }
   long c = find_pair(s, 0, 1);
   ASSERT_GE(c, 0);
-  ASSERT_GT(s.pair_force[c].norm(), 0.0);
+  ASSERT_GT(s.pair_results().force[c].norm(), 0.0);
   ASSERT_GT(s.neighbors.state[c].tangential_force.norm(), 0.0);
   ASSERT_EQ(s.neighbors.touching[c], 1);
   // Open the contact by 0.05 r (still within the skin: same list).
@@ -322,9 +322,9 @@ TEST(NeighborList, OpenedContactHasZeroResultsAndAFreshHistory) {
     s.compute_forces(s.dt);
     ASSERT_EQ(s.neighbors.layout, layout);
     EXPECT_EQ(s.neighbors.touching[c], 0);
-    EXPECT_EQ(s.pair_force[c], Vec3::Zero());
-    EXPECT_EQ(s.pair_moment[c], Vec3::Zero());
-    EXPECT_EQ(s.pair_overlap[c], 0.0);
+    EXPECT_EQ(s.pair_results().force[c], Vec3::Zero());
+    EXPECT_EQ(s.pair_results().moment[c], Vec3::Zero());
+    EXPECT_EQ(s.pair_results().overlap[c], 0.0);
     EXPECT_EQ(s.neighbors.state[c].tangential_force, Vec3::Zero());
   }
   // A rebuild renumbers the pairs; every pair is still apart, all results zero.
@@ -332,7 +332,7 @@ TEST(NeighborList, OpenedContactHasZeroResultsAndAFreshHistory) {
   ASSERT_NE(s.neighbors.layout, layout);
   s.compute_forces(s.dt);
   for (std::size_t p = 0; p < s.neighbors.size(); ++p) {
-    EXPECT_EQ(s.pair_force[p], Vec3::Zero()) << "pair " << p;
+    EXPECT_EQ(s.pair_results().force[p], Vec3::Zero()) << "pair " << p;
     EXPECT_EQ(s.neighbors.touching[p], 0) << "pair " << p;
   }
   for (int i = 0; i < 3; ++i) EXPECT_EQ(s.particles.force[i], Vec3::Zero()) << "particle " << i;
@@ -342,14 +342,14 @@ TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
   const Material mat = glass(0.5, 0.0, 5e12);
   const double r = 0.15e-3, side = 12 * r;
   const double ov = 1e-3 * r;
-  System s = make_system(mat, TangentialLaw::mindlin_deresiewicz, {r, r},
+  System s = make_system(mat, with_law("mindlin_deresiewicz"), {r, r},
                          {Vec3(side - r + 0.5 * ov - 0.02 * r, 0.5 * side, 0.5 * side),
                           Vec3(r - 0.5 * ov - 0.02 * r, 0.5 * side, 0.5 * side)},
                          side * Mat3::Identity(), 0.1 * rayleigh(mat, r), 0.2 * r);
   s.initialize();
   long c = find_pair(s, 0, 1);
   ASSERT_GE(c, 0);
-  ASSERT_GT(s.pair_overlap[c], 0.0);
+  ASSERT_GT(s.pair_results().overlap[c], 0.0);
   const Vec3i k0 = s.neighbors.shift[c].vector();
   // Load tangentially by moving sphere 1 along y.
   const Vec3 v = Vec3(0, 1, 0) * (0.2 * ov / (200 * s.dt));
@@ -360,7 +360,7 @@ TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
   }
   s.particles.u[1].setZero();
   const ContactState before = s.neighbors.state[c];
-  const Vec3 F_before = s.pair_force[c];
+  const Vec3 F_before = s.pair_results().force[c];
   ASSERT_GT(before.tangential_force.norm(), 0.0);
   // Shift the pair rigidly by +1.1 r along x: sphere 0 crosses s = 1.
   for (int i = 0; i < 2; ++i) s.particles.s[i] += s.cell.h_inverse() * Vec3(1.1 * r, 0, 0);
@@ -376,7 +376,7 @@ TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
   EXPECT_EQ(after.mode, before.mode);
   EXPECT_EQ(s.neighbors.touching[c], 1);
   s.compute_forces(0.0);
-  EXPECT_LT((s.pair_force[c] - F_before).norm(), 1e-9 * F_before.norm());
+  EXPECT_LT((s.pair_results().force[c] - F_before).norm(), 1e-9 * F_before.norm());
 }
 
 }  // namespace

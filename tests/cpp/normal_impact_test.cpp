@@ -25,7 +25,7 @@ struct ImpactResult {
 ImpactResult head_on(const Material& mat, double radius, double v, double rayleigh_fraction) {
   const double dt = rayleigh_fraction * rayleigh(mat, radius);
   const double gap = 20.0 * v * dt;
-  System s = two_spheres(mat, TangentialLaw::mindlin_deresiewicz, radius, radius, gap, 12.0 * radius, dt);
+  System s = two_spheres(mat, with_law("mindlin_deresiewicz"), radius, radius, gap, 12.0 * radius, dt);
   s.particles.u[0] = Vec3(0.5 * v, 0, 0);
   s.particles.u[1] = Vec3(-0.5 * v, 0, 0);
   s.initialize();
@@ -49,7 +49,7 @@ ImpactResult head_on(const Material& mat, double radius, double v, double raylei
       const long c = find_pair(s, 0, 1);
       EXPECT_GE(c, 0);
       const Vec3 n = s.contact_normal(c);
-      const double push = s.pair_force[c].dot(n);
+      const double push = s.pair_results().force[c].dot(n);
       r.max_normal_push = std::max(r.max_normal_push, push);
       if (push == 0.0) r.clipped = true;
     }

@@ -15,7 +15,7 @@ namespace {
 
 struct RotationCase {
   const char* name;
-  TangentialLaw law;
+  ContactModel law;
   Vec3 axis;  // in the frame (n, t, n x t) of the loaded contact
 };
 void PrintTo(const RotationCase& c, std::ostream* os) { *os << c.name; }
@@ -47,7 +47,7 @@ TEST_P(RigidRotation, ContactForceRotatesWithThePair) {
   }
   s.particles.u[1].setZero();
   s.compute_forces(0.0);
-  const Vec3 F0 = s.pair_force[c];
+  const Vec3 F0 = s.pair_results().force[c];
   const Vec3 T0 = s.neighbors.state[c].tangential_force;
   const Vec3 n0 = s.contact_normal(c);
   ASSERT_GT(T0.norm(), 0.3 * mat.friction * N0);
@@ -76,7 +76,7 @@ TEST_P(RigidRotation, ContactForceRotatesWithThePair) {
   }
   const Eigen::AngleAxisd R(Theta, axis);
   const Vec3 T1 = s.neighbors.state[c].tangential_force;
-  const Vec3 F1 = s.pair_force[c];
+  const Vec3 F1 = s.pair_results().force[c];
   const double mag_err = std::abs(T1.norm() / T0.norm() - 1.0);
   const double dir_err = (T1 - R * T0).norm() / T0.norm();
   const double f_err = (F1 - R * F0).norm() / F0.norm();
@@ -93,14 +93,14 @@ TEST_P(RigidRotation, ContactForceRotatesWithThePair) {
 
 INSTANTIATE_TEST_SUITE_P(
     Axes, RigidRotation,
-    ::testing::Values(RotationCase{"noslip_about_binormal", TangentialLaw::mindlin_noslip, Vec3(0, 0, 1)},
-                      RotationCase{"noslip_about_T", TangentialLaw::mindlin_noslip, Vec3(0, 1, 0)},
-                      RotationCase{"noslip_about_normal", TangentialLaw::mindlin_noslip, Vec3(1, 0, 0)},
-                      RotationCase{"noslip_general", TangentialLaw::mindlin_noslip, Vec3(0.5, -0.7, 0.4)},
-                      RotationCase{"md_about_binormal", TangentialLaw::mindlin_deresiewicz, Vec3(0, 0, 1)},
-                      RotationCase{"md_about_T", TangentialLaw::mindlin_deresiewicz, Vec3(0, 1, 0)},
-                      RotationCase{"md_about_normal", TangentialLaw::mindlin_deresiewicz, Vec3(1, 0, 0)},
-                      RotationCase{"md_general", TangentialLaw::mindlin_deresiewicz, Vec3(0.5, -0.7, 0.4)}),
+    ::testing::Values(RotationCase{"noslip_about_binormal", with_law("mindlin_noslip"), Vec3(0, 0, 1)},
+                      RotationCase{"noslip_about_T", with_law("mindlin_noslip"), Vec3(0, 1, 0)},
+                      RotationCase{"noslip_about_normal", with_law("mindlin_noslip"), Vec3(1, 0, 0)},
+                      RotationCase{"noslip_general", with_law("mindlin_noslip"), Vec3(0.5, -0.7, 0.4)},
+                      RotationCase{"md_about_binormal", with_law("mindlin_deresiewicz"), Vec3(0, 0, 1)},
+                      RotationCase{"md_about_T", with_law("mindlin_deresiewicz"), Vec3(0, 1, 0)},
+                      RotationCase{"md_about_normal", with_law("mindlin_deresiewicz"), Vec3(1, 0, 0)},
+                      RotationCase{"md_general", with_law("mindlin_deresiewicz"), Vec3(0.5, -0.7, 0.4)}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // After the rotation, further tangential loading along the rotated direction
@@ -111,7 +111,7 @@ TEST(RigidRotation, DeresiewiczBranchAxisRotatesWithThePair) {
   const Material mat = glass(0.5, 0.0, 1.0);
   const double dt = 0.1 * rayleigh(mat, r);
   const double overlap = 1e-3 * r;
-  System s = two_spheres(mat, TangentialLaw::mindlin_deresiewicz, r, r, -overlap, 12.0 * r, dt);
+  System s = two_spheres(mat, with_law("mindlin_deresiewicz"), r, r, -overlap, 12.0 * r, dt);
   s.initialize();
   const long c = find_pair(s, 0, 1);
   const double N0 = hertz_force(mat, 0.5 * r, overlap);

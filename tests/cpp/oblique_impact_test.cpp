@@ -41,7 +41,7 @@ struct Oblique {
 
 // Sphere 0 at left, sphere 1 at right; normal n = +x. Relative velocity of 1
 // w.r.t. 0: (-v_n, -v_t, 0).
-Oblique collide(TangentialLaw law, double mu, double v_n, double v_t) {
+Oblique collide(ContactModel law, double mu, double v_n, double v_t) {
   const Material mat = glass(mu, 0.0, 1.0);
   const double dt = 0.02 * rayleigh(mat, kR);
   System s = two_spheres(mat, law, kR, kR, 20.0 * v_n * dt, 12.0 * kR, dt);
@@ -63,10 +63,10 @@ Oblique collide(TangentialLaw law, double mu, double v_n, double v_t) {
   for (int k = 0; k < 1'000'000; ++k) {
     s.advance(fixed);
     const long c = find_pair(s, 0, 1);
-    const bool now = c >= 0 && s.pair_overlap[c] > 0.0;
+    const bool now = c >= 0 && s.pair_results().overlap[c] > 0.0;
     if (now) {
       touched = true;
-      const double N = hertz_force(mat, 0.5 * kR, s.pair_overlap[c]);
+      const double N = hertz_force(mat, 0.5 * kR, s.pair_results().overlap[c]);
       o.max_ratio = std::max(o.max_ratio, s.neighbors.state[c].tangential_force.norm() / (mu * N));
     }
     if (touched && !now) break;
@@ -88,7 +88,7 @@ Oblique collide(TangentialLaw law, double mu, double v_n, double v_t) {
 
 struct ObliqueCase {
   const char* name;
-  TangentialLaw law;
+  ContactModel law;
   double mu, ratio;  // v_t / v_n
 };
 void PrintTo(const ObliqueCase& c, std::ostream* os) { *os << c.name; }
@@ -124,10 +124,10 @@ TEST_P(GrossSliding, ReboundFollowsImpulseTheory) {
 
 INSTANTIATE_TEST_SUITE_P(
     Impacts, GrossSliding,
-    ::testing::Values(ObliqueCase{"md_mu03_tan5", TangentialLaw::mindlin_deresiewicz, 0.3, 5.0},
-                      ObliqueCase{"noslip_mu03_tan5", TangentialLaw::mindlin_noslip, 0.3, 5.0},
-                      ObliqueCase{"md_mu01_tan3", TangentialLaw::mindlin_deresiewicz, 0.1, 3.0},
-                      ObliqueCase{"noslip_mu01_tan3", TangentialLaw::mindlin_noslip, 0.1, 3.0}),
+    ::testing::Values(ObliqueCase{"md_mu03_tan5", with_law("mindlin_deresiewicz"), 0.3, 5.0},
+                      ObliqueCase{"noslip_mu03_tan5", with_law("mindlin_noslip"), 0.3, 5.0},
+                      ObliqueCase{"md_mu01_tan3", with_law("mindlin_deresiewicz"), 0.1, 3.0},
+                      ObliqueCase{"noslip_mu01_tan3", with_law("mindlin_noslip"), 0.1, 3.0}),
     [](const auto& info) { return std::string(info.param.name); });
 
 class PartialSlip : public ::testing::TestWithParam<ObliqueCase> {};
@@ -157,10 +157,10 @@ TEST_P(PartialSlip, ContactPointReboundsBackwardsWithinTheBounds) {
 
 INSTANTIATE_TEST_SUITE_P(
     Impacts, PartialSlip,
-    ::testing::Values(ObliqueCase{"md_mu03_tan1", TangentialLaw::mindlin_deresiewicz, 0.3, 1.0},
-                      ObliqueCase{"noslip_mu03_tan1", TangentialLaw::mindlin_noslip, 0.3, 1.0},
-                      ObliqueCase{"md_mu05_tan2", TangentialLaw::mindlin_deresiewicz, 0.5, 2.0},
-                      ObliqueCase{"noslip_mu05_tan2", TangentialLaw::mindlin_noslip, 0.5, 2.0}),
+    ::testing::Values(ObliqueCase{"md_mu03_tan1", with_law("mindlin_deresiewicz"), 0.3, 1.0},
+                      ObliqueCase{"noslip_mu03_tan1", with_law("mindlin_noslip"), 0.3, 1.0},
+                      ObliqueCase{"md_mu05_tan2", with_law("mindlin_deresiewicz"), 0.5, 2.0},
+                      ObliqueCase{"noslip_mu05_tan2", with_law("mindlin_noslip"), 0.5, 2.0}),
     [](const auto& info) { return std::string(info.param.name); });
 
 // No slip at all (mu huge): compare psi2/psi1 with an RK4 integration of
@@ -201,7 +201,7 @@ double noslip_limit_ratio(double v_n) {
 TEST(SmallAngle, NoSlipRatioMatchesRk4) {
   const double v_n = 0.01;
   const double ratio_ref = noslip_limit_ratio(v_n);
-  const Oblique o = collide(TangentialLaw::mindlin_noslip, 1.0e6, v_n, 0.1 * v_n);
+  const Oblique o = collide(with_law("mindlin_noslip"), 1.0e6, v_n, 0.1 * v_n);
   const double ratio = o.vcp_after / o.vcp_before;
   std::printf("  no-slip psi2/psi1: engine %.5f, RK4 %.5f\n", ratio, ratio_ref);
   EXPECT_GT(ratio_ref, 0.9);  // nu = 0.3 solid spheres: no reversal in the no-slip limit
@@ -212,14 +212,14 @@ TEST(SmallAngle, NoSlipRatioMatchesRk4) {
 // As |T|/(mu N) -> 0 the slip annulus of Mindlin-Deresiewicz vanishes, so
 // both laws with a finite mu must approach the no-slip ratio at small psi1
 // (at psi1 = 0.014 the Coulomb cap near N = 0 costs a few per cent).
-class SmallAngleLimit : public ::testing::TestWithParam<TangentialLaw> {};
+class SmallAngleLimit : public ::testing::TestWithParam<ContactModel> {};
 
 TEST_P(SmallAngleLimit, FiniteFrictionTendsToNoSlipRatio) {
   const double v_n = 0.01, mu = 0.3, tan_in = 0.005;
   const double ratio_ref = noslip_limit_ratio(v_n);
   const Oblique o = collide(GetParam(), mu, v_n, tan_in * v_n);
   const double ratio = o.vcp_after / o.vcp_before;
-  std::printf("  %s, psi1 %.4f: psi2/psi1 = %.4f, no-slip limit %.4f, KE loss %.2e\n", to_string(GetParam()),
+  std::printf("  %s, psi1 %.4f: psi2/psi1 = %.4f, no-slip limit %.4f, KE loss %.2e\n", GetParam().tangential_name(),
               2.0 * 0.7 / 1.7 / mu * tan_in, ratio, ratio_ref, 1.0 - o.ke_after / o.ke_before);
   EXPECT_NEAR(ratio, ratio_ref, 0.05 * ratio_ref)
       << "tiny tangential load (|T| << mu N) is not elastic: the law dissipates/softens without slip";
@@ -227,8 +227,8 @@ TEST_P(SmallAngleLimit, FiniteFrictionTendsToNoSlipRatio) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, SmallAngleLimit,
-                         ::testing::Values(TangentialLaw::mindlin_noslip, TangentialLaw::mindlin_deresiewicz),
-                         [](const auto& info) { return std::string(to_string(info.param)); });
+                         ::testing::Values(with_law("mindlin_noslip"), with_law("mindlin_deresiewicz")),
+                         [](const auto& info) { return std::string(info.param.tangential_name()); });
 
 }  // namespace
 }  // namespace qs::test

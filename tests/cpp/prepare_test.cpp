@@ -72,7 +72,7 @@ TEST(Prepare, SmallSampleReachesIsotropicStressAndConverges) {
 }
 
 // The servo's steps store their per-pair results only when it reads them
-// or may converge after them (Control::needs_measurable_step): with
+// or may converge after them (Control::reads_state_next): with
 // a hold that is no multiple of the measuring interval the last step of a
 // stage is not one before a measurement, and the next stage (and the
 // sample's final measurements) must still find its results.
@@ -85,7 +85,7 @@ TEST(Prepare, ConvergesWithItsResultsStoredWhateverTheHold) {
   const qs::PrepareResult r = qs::prepare_sample(c, true);
   ASSERT_EQ(r.trials.size(), 1u);
   EXPECT_TRUE(r.trials[0].converged);
-  EXPECT_TRUE(r.system.measurable());
+  EXPECT_TRUE(r.system.complete());
   EXPECT_NEAR(qs::mean_stress(qs::principal_values(qs::contact_stress(r.system))), 1e5, 1e3);
 }
 

@@ -37,7 +37,7 @@ TEST_P(Replicate, IsTheSameStateTiled) {
   ps.nc = 2;
   ps.v_rms = 3e-5;
   ps.w_rms = 3e-5 / ps.r;
-  System base = dense_packing(glass(0.5, 0.0, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  System base = dense_packing(glass(0.5, 0.0, 5e12), with_law("mindlin_deresiewicz"), ps, 0.2);
   base.initialize();
   StrainRateControl utc(Vec3(1e-2, -5e-3, -5e-3), base.cell.h(), base.step);
   for (int i = 0; i < 400; ++i) base.advance(utc, true);

@@ -19,13 +19,13 @@ TEST(StepPhases, AccountForTheStepsWallTimeOnce) {
     s.initialize();
     StrainRateControl control(Vec3(1.0, -0.5, -0.5) * (0.02 / (400 * s.dt)), s.cell.h(), 0);
     for (int k = 0; k < 20; ++k) s.advance(control, false);
-    EXPECT_FALSE(s.phases.timing());
-    EXPECT_EQ(s.phases.force_region, 0.0) << "recorded before being sized";
-    s.phases.reset(static_cast<std::size_t>(threads));
+    EXPECT_FALSE(s.stepper().phases.timing());
+    EXPECT_EQ(s.stepper().phases.force_region, 0.0) << "recorded before being sized";
+    s.stepper().phases.reset(static_cast<std::size_t>(threads));
     const auto started = std::chrono::steady_clock::now();
     for (int k = 0; k < 400; ++k) s.advance(control, k % 5 == 4);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    const StepPhases& p = s.phases;
+    const StepPhases& p = s.stepper().phases;
     const double regions = p.kick_drift_region + p.between + p.force_region;
     const std::string with = std::to_string(threads) + " threads: ";
     EXPECT_LE(regions, wall) << with << "some time counted twice";

@@ -13,8 +13,8 @@
 #include <cstring>
 #include <random>
 
-#include "quicksand/contact/mindlin_deresiewicz.hpp"
-#include "quicksand/contact/mindlin_noslip.hpp"
+#include "quicksand/contact/tangential/mindlin_deresiewicz.hpp"
+#include "quicksand/contact/tangential/mindlin_noslip.hpp"
 
 namespace qs::test {
 namespace {

@@ -11,8 +11,8 @@
 #include <cstdio>
 #include <random>
 
-#include "quicksand/contact/mindlin_deresiewicz.hpp"
-#include "quicksand/contact/mindlin_noslip.hpp"
+#include "quicksand/contact/tangential/mindlin_deresiewicz.hpp"
+#include "quicksand/contact/tangential/mindlin_noslip.hpp"
 #include "test_helpers.hpp"
 
 namespace qs::test {

@@ -20,10 +20,13 @@
 
 namespace qs {
 // Readable test names in ctest for parameters holding a law.
-inline void PrintTo(TangentialLaw law, std::ostream* os) { *os << to_string(law); }
+inline void PrintTo(const ContactModel& law, std::ostream* os) { *os << law.describe(); }
 }  // namespace qs
 
 namespace qs::test {
+
+// The paper's contact model with the named tangential law.
+inline ContactModel with_law(const std::string& tangential) { return ContactModel::with_tangential(tangential); }
 
 // ---------------------------------------------------------------- materials
 
@@ -66,11 +69,11 @@ inline double hertz_force(const Material& m, double r_eff, double overlap) {
 
 // Free-floating spheres at Cartesian positions in a periodic cell h (no
 // contact across the images unless the positions make one).
-inline System make_system(const Material& mat, TangentialLaw law, const std::vector<double>& radii,
+inline System make_system(const Material& mat, ContactModel law, const std::vector<double>& radii,
                           const std::vector<Vec3>& x, const Mat3& h, double dt, double skin) {
   System s;
   s.material = mat;
-  s.law = law;
+  s.contact = law;
   s.particles.resize_with_radii(radii, mat);
   s.cell = Cell(h);
   for (std::size_t i = 0; i < x.size(); ++i) s.particles.s[i] = s.cell.to_fractional(x[i]);
@@ -81,7 +84,7 @@ inline System make_system(const Material& mat, TangentialLaw law, const std::vec
 
 // Two spheres along x about the centre of a cubic cell of side `box`, with a
 // gap (negative: overlap) between their surfaces.
-inline System two_spheres(const Material& mat, TangentialLaw law, double r1, double r2, double gap,
+inline System two_spheres(const Material& mat, ContactModel law, double r1, double r2, double gap,
                           double box, double dt) {
   const Vec3 c(0.5 * box, 0.5 * box, 0.5 * box);
   const double half = 0.5 * (r1 + r2 + gap);
@@ -148,7 +151,7 @@ struct PackingSpec {
   std::uint64_t seed = 7;
 };
 
-inline System dense_packing(const Material& mat, TangentialLaw law, const PackingSpec& ps,
+inline System dense_packing(const Material& mat, ContactModel law, const PackingSpec& ps,
                             double rayleigh_fraction) {
   std::mt19937_64 rng(ps.seed);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
@@ -187,7 +190,7 @@ inline System dense_packing(const Material& mat, TangentialLaw law, const Packin
 // density scaled 5e12) in nc^3 FCC cells, moving (fluctuation velocities of
 // rms 3e-5 m/s, spins of rms 3e-5 / r rad/s), dt a fifth of Rayleigh's; not
 // initialized, so that a test can set up the team first.
-inline System moving_glass_packing(int nc, TangentialLaw law = TangentialLaw::mindlin_deresiewicz) {
+inline System moving_glass_packing(int nc, ContactModel law = with_law("mindlin_deresiewicz")) {
   PackingSpec ps;
   ps.nc = nc;
   ps.v_rms = 3e-5;

@@ -19,7 +19,7 @@ namespace {
 System packing() {
   PackingSpec ps;
   ps.nc = 3;  // 108 spheres
-  System s = dense_packing(glass(0.5, 0.05, 5e12), TangentialLaw::mindlin_deresiewicz, ps, 0.2);
+  System s = dense_packing(glass(0.5, 0.05, 5e12), with_law("mindlin_deresiewicz"), ps, 0.2);
   s.initialize();
   return s;
 }

@@ -48,7 +48,7 @@ TEST(UnmeasuredSteps, ChangeNothingAndAreNotMeasured) {
       ASSERT_TRUE(same_bits(every.particles.s, some.particles.s)) << at << "positions differ";
       ASSERT_TRUE(same_bits(every.particles.force, some.particles.force)) << at << "forces differ";
       ASSERT_TRUE(same_bits(every.particles.torque, some.particles.torque)) << at << "torques differ";
-      ASSERT_EQ(some.measurable(), keep) << at;
+      ASSERT_EQ(some.complete(), keep) << at;
       // The velocities: the step's end, or half a kick before it.
       std::vector<Vec3> u_end = some.particles.u, omega_end = some.particles.omega;
       if (!keep)
@@ -61,9 +61,9 @@ TEST(UnmeasuredSteps, ChangeNothingAndAreNotMeasured) {
       ASSERT_TRUE(same_bits(every.particles.omega, omega_end)) << at << "spins differ";
       if (keep) {
         ++kept;
-        ASSERT_TRUE(same_bits(every.pair_force, some.pair_force)) << at << "pair forces differ";
-        ASSERT_TRUE(same_bits(every.pair_overlap, some.pair_overlap)) << at << "overlaps differ";
-        ASSERT_TRUE(same_bits(every.pair_moment, some.pair_moment)) << at << "moments differ";
+        ASSERT_TRUE(same_bits(every.pair_results().force, some.pair_results().force)) << at << "pair forces differ";
+        ASSERT_TRUE(same_bits(every.pair_results().overlap, some.pair_results().overlap)) << at << "overlaps differ";
+        ASSERT_TRUE(same_bits(every.pair_results().moment, some.pair_results().moment)) << at << "moments differ";
         const Mat3 a = contact_stress(every), b = contact_stress(some);
         ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof(Mat3)), 0) << at;
       } else {
@@ -79,7 +79,7 @@ TEST(UnmeasuredSteps, ChangeNothingAndAreNotMeasured) {
     EXPECT_GT(kept, 40);
     EXPECT_GT(skipped, 200);
     double total = 0.0;
-    for (const Vec3& f : every.pair_force) total += f.norm();
+    for (const Vec3& f : every.pair_results().force) total += f.norm();
     EXPECT_GT(total, 0.0);
   }
 }

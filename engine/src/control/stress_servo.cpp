@@ -77,7 +77,7 @@ void StressServo::apply(System& system) {
 // The next apply measures the stress, or this one may complete the good
 // steps (a measured step that is good, or one more held step of a run of
 // good ones).
-bool StressServo::needs_measurable_step() const {
+bool StressServo::reads_state_next() const {
   const auto every = static_cast<std::uint64_t>(settings_.update_every);
   const bool measures_now = calls_ % every == 0, measures_next = (calls_ + 1) % every == 0;
   const int good_after = measures_now || good_steps_ > 0 ? good_steps_ + 1 : 0;

@@ -91,12 +91,7 @@ void EngineSettings::read(JsonReader& r) {
   }
   {
     JsonReader c = r.object("contact");
-    const std::string name = c.string("tangential", to_string(law));
-    try {
-      law = parse_tangential_law(name);
-    } catch (const Error&) {
-      c.fail("tangential", "must be \"mindlin_noslip\" or \"mindlin_deresiewicz\" (got \"" + name + "\")");
-    }
+    contact = ContactModel::read(c);
     c.finish();
   }
   {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "quicksand/contact/law.hpp"
 #include "quicksand/io/config.hpp"
 #include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/stress.hpp"
@@ -21,10 +22,82 @@ std::vector<double> flatten(std::size_t n, F f) {
   return v;
 }
 
+// The contact history the pipeline keeps for every tangential law.
+const HistoryField kPipelineHistory[] = {
+    {"tangential_force", HistoryField::Kind::vector, offsetof(ContactState, tangential_force)},
+    {"normal_force_prev", HistoryField::Kind::scalar, offsetof(ContactState, normal_force_prev)},
+    {"sliding", HistoryField::Kind::small_int, offsetof(ContactState, sliding)},
+};
+
+template <class F>
+void for_tangential_history(const ContactModel& model, F&& f) {
+  model.visit([&](auto, auto, auto tangential) {
+    for (const HistoryField& field : decltype(tangential)::type::history) f(field);
+  });
+}
+
+template <class T>
+T& field_of(ContactState& c, const HistoryField& f) {
+  return *reinterpret_cast<T*>(reinterpret_cast<char*>(&c) + f.offset);
+}
+template <class T>
+const T& field_of(const ContactState& c, const HistoryField& f) {
+  return *reinterpret_cast<const T*>(reinterpret_cast<const char*>(&c) + f.offset);
+}
+
+void write_history(hid_t g, const HistoryField& f, const std::vector<ContactState>& states) {
+  const std::size_t m = states.size();
+  switch (f.kind) {
+    case HistoryField::Kind::vector: {
+      std::vector<Vec3> v(m);
+      for (std::size_t c = 0; c < m; ++c) v[c] = field_of<Vec3>(states[c], f);
+      h5::write_vec3s(g, f.name, v);
+      break;
+    }
+    case HistoryField::Kind::scalar: {
+      const auto v = flatten(m, [&](std::size_t c) { return field_of<double>(states[c], f); });
+      h5::write_doubles(g, f.name, v.data(), {m});
+      break;
+    }
+    case HistoryField::Kind::small_int: {
+      std::vector<std::int8_t> v(m);
+      for (std::size_t c = 0; c < m; ++c) v[c] = field_of<std::int8_t>(states[c], f);
+      h5::write_int8s(g, f.name, v.data(), {m});
+      break;
+    }
+  }
+}
+
+// Reads a history field into the states, checked (a small integer: 0, 1 or 2).
+void read_history(hid_t group, const HistoryField& f, std::vector<ContactState>& states) {
+  const std::size_t m = states.size();
+  const std::string name = std::string("contacts/") + f.name;
+  switch (f.kind) {
+    case HistoryField::Kind::vector: {
+      const auto v = h5::read_vec3s(group, name, m);
+      for (std::size_t c = 0; c < m; ++c) field_of<Vec3>(states[c], f) = v[c];
+      break;
+    }
+    case HistoryField::Kind::scalar: {
+      const auto v = h5::read_doubles(group, name, {m});
+      for (std::size_t c = 0; c < m; ++c) field_of<double>(states[c], f) = v[c];
+      break;
+    }
+    case HistoryField::Kind::small_int: {
+      const auto v = h5::read_int8s(group, name, {m});
+      for (std::size_t c = 0; c < m; ++c) {
+        if (v[c] < 0 || v[c] > 2) throw Error("sample: " + name + " row " + std::to_string(c) + " is not 0, 1 or 2");
+        field_of<std::int8_t>(states[c], f) = v[c];
+      }
+      break;
+    }
+  }
+}
+
 }  // namespace
 
 void write_state(hid_t group, const System& s, const std::string& config_text) {
-  s.require_measurable("a sample file");
+  const PairResults& results = s.pair_results();  // (a complete state only)
   const Particles& p = s.particles;
   const std::size_t n = p.size();
   {
@@ -50,40 +123,25 @@ void write_state(hid_t group, const System& s, const std::string& config_text) {
     const std::size_t m = nl.size();
     h5::Handle g = h5::create_group(group, "contacts");
     std::vector<std::int64_t> pairs(2 * m), shift(3 * m);
-    std::vector<std::int8_t> mode(m), sliding(m), touching(m);
+    std::vector<std::int8_t> touching(m);
     for (std::size_t c = 0; c < m; ++c) {
       pairs[2 * c] = nl.first[c];
       pairs[2 * c + 1] = nl.second[c];
       for (int a = 0; a < 3; ++a) shift[3 * c + a] = nl.shift[c][a];
-      mode[c] = nl.state[c].mode;
-      sliding[c] = nl.state[c].sliding;
       touching[c] = static_cast<std::int8_t>(nl.touching[c]);
     }
     h5::write_int64s(g, "pairs", pairs.data(), {m, 2});
     h5::write_int64s(g, "shift", shift.data(), {m, 3});
-    std::vector<Vec3> tf(m), axis(m);
-    for (std::size_t c = 0; c < m; ++c) {
-      tf[c] = nl.state[c].tangential_force;
-      axis[c] = nl.state[c].axis;
-    }
-    h5::write_vec3s(g, "tangential_force", tf);
-    h5::write_vec3s(g, "axis", axis);
-    auto scalar = [&](const char* name, auto get) {
-      const auto v = flatten(m, get);
-      h5::write_doubles(g, name, v.data(), {m});
-    };
-    scalar("t_star", [&](std::size_t c) { return nl.state[c].t_star; });
-    scalar("t_2star", [&](std::size_t c) { return nl.state[c].t_2star; });
-    scalar("normal_force_prev", [&](std::size_t c) { return nl.state[c].normal_force_prev; });
-    h5::write_int8s(g, "mode", mode.data(), {m});
-    h5::write_int8s(g, "sliding", sliding.data(), {m});
     h5::write_int8s(g, "touching", touching.data(), {m});
-    h5::write_vec3s(g, "force", s.pair_force);
+    // The history every tangential law keeps, then the law's own.
+    for (const HistoryField& field : kPipelineHistory) write_history(g, field, nl.state);
+    for_tangential_history(s.contact, [&](const HistoryField& field) { write_history(g, field, nl.state); });
+    h5::write_vec3s(g, "force", results.force);
     std::vector<Vec3> normal(m);
     for (std::size_t c = 0; c < m; ++c) normal[c] = s.contact_normal(c);
     h5::write_vec3s(g, "normal", normal);
-    h5::write_doubles(g, "overlap", s.pair_overlap.data(), {m});
-    h5::write_vec3s(g, "moment", s.pair_moment);
+    h5::write_doubles(g, "overlap", results.overlap.data(), {m});
+    h5::write_vec3s(g, "moment", results.moment);
     h5::write_attr(g, "skin", nl.skin);
     h5::write_vec3s(g, "reference_position", nl.reference_positions());
     h5::write_mat3(g, "reference_h", nl.reference_h());
@@ -93,7 +151,9 @@ void write_state(hid_t group, const System& s, const std::string& config_text) {
   h5::write_attr(group, "mean_stress", mean_stress(principal));
   h5::write_attr(group, "config", config_text);
   h5::write_attr(group, "engine_version", std::string(engine_version()));
-  h5::write_attr(group, "tangential_law", std::string(to_string(s.law)));
+  h5::write_attr(group, "tangential_law", std::string(s.contact.tangential_name()));
+  h5::write_attr(group, "normal_law", std::string(s.contact.normal_name()));
+  h5::write_attr(group, "damping_law", std::string(s.contact.damping_name()));
   h5::write_attr(group, "step", static_cast<std::int64_t>(s.step));
   h5::write_attr(group, "time", s.time);
   h5::write_attr(group, "dt", s.dt);
@@ -189,13 +249,6 @@ bool read_state(hid_t group, System& s) {
                     " comes before the previous row in (i, j, shift) order)");
     }
   }
-  const auto tf = h5::read_vec3s(group, "contacts/tangential_force", m);
-  const auto axis = h5::read_vec3s(group, "contacts/axis", m);
-  const auto t1 = h5::read_doubles(group, "contacts/t_star", {m});
-  const auto t2 = h5::read_doubles(group, "contacts/t_2star", {m});
-  const auto nprev = h5::read_doubles(group, "contacts/normal_force_prev", {m});
-  const auto mode = h5::read_int8s(group, "contacts/mode", {m});
-  const auto sliding = h5::read_int8s(group, "contacts/sliding", {m});
   const auto touching = h5::read_int8s(group, "contacts/touching", {m});
   std::vector<std::uint32_t> first(m), second(m);
   std::vector<ImageShift> k(m);
@@ -206,16 +259,19 @@ bool read_state(hid_t group, System& s) {
     second[c] = static_cast<std::uint32_t>(pairs[2 * c + 1]);
     k[c] = ImageShift(Vec3i(static_cast<int>(shift[3 * c]), static_cast<int>(shift[3 * c + 1]),
                             static_cast<int>(shift[3 * c + 2])));
-    if (mode[c] < 0 || mode[c] > 2) throw Error("sample: contacts/mode row " + std::to_string(c) + " is not 0, 1 or 2");
-    st[c].tangential_force = tf[c];
-    st[c].axis = axis[c];
-    st[c].t_star = t1[c];
-    st[c].t_2star = t2[c];
-    st[c].normal_force_prev = nprev[c];
-    st[c].mode = mode[c];
-    st[c].sliding = sliding[c] != 0;
     touching_now[c] = touching[c] != 0;
   }
+  // The pipeline's history, then the law's own: a sample written with the
+  // same law must hold all of it; one written with another law gives this
+  // law a fresh start where it did not keep the same fields.
+  for (const HistoryField& field : kPipelineHistory) read_history(group, field, st);
+  const std::string written_by =
+      h5::has_attr(group, "tangential_law") ? h5::read_attr_string(group, "tangential_law") : "";
+  for_tangential_history(s.contact, [&](const HistoryField& field) {
+    if (written_by == s.contact.tangential_name() || h5::exists(group, std::string("contacts/") + field.name))
+      read_history(group, field, st);
+  });
+  for (ContactState& c : st) c.sliding = c.sliding != 0;
   NeighborList& nl = s.neighbors;
   h5::Handle g = h5::open_group(group, "contacts");
   if (h5::has_attr(g, "skin")) {  // (before the restore, which chooses the candidates with it)
@@ -226,10 +282,11 @@ bool read_state(hid_t group, System& s) {
              std::move(touching_now));
   if (!h5::exists(group, "contacts/force") || !exact) return false;
   // The full state: pair results, particle forces and the list's reference.
-  s.pair_force = h5::read_vec3s(group, "contacts/force", m);
+  PairResults& results = s.restored_pair_results();
+  results.force = h5::read_vec3s(group, "contacts/force", m);
   h5::read_vec3s(group, "contacts/normal", m);  // checked; the engine recomputes normals from the positions
-  s.pair_overlap = h5::read_doubles(group, "contacts/overlap", {m});
-  s.pair_moment = h5::read_vec3s(group, "contacts/moment", m);
+  results.overlap = h5::read_doubles(group, "contacts/overlap", {m});
+  results.moment = h5::read_vec3s(group, "contacts/moment", m);
   p.force = h5::read_vec3s(group, "particles/force", n);
   p.torque = h5::read_vec3s(group, "particles/torque", n);
   const auto reference = h5::read_vec3s(group, "contacts/reference_position", n);
@@ -245,7 +302,7 @@ System load_sample(const std::string& path, const EngineSettings& engine) {
   h5::Handle file = h5::open_file(path);
   System s;
   s.material = engine.material;
-  s.law = engine.law;
+  s.contact = engine.contact;
   try {
     const bool is_run = h5::exists(file, "final");
     h5::Handle group = is_run ? h5::open_group(file, "final") : h5::Handle();

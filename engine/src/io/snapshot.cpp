@@ -14,7 +14,7 @@ std::string snapshot_name(std::size_t k) {
 }
 
 Snapshot take_snapshot(const System& s, double eps_dev, double rf) {
-  s.require_measurable("a snapshot");
+  const PairResults& results = s.pair_results();
   Snapshot snap;
   snap.step = static_cast<std::int64_t>(s.step);
   snap.time = s.time;
@@ -33,13 +33,13 @@ Snapshot take_snapshot(const System& s, double eps_dev, double rf) {
   }
   const NeighborList& nl = s.neighbors;
   for (std::size_t c = 0; c < nl.size(); ++c) {
-    if (s.pair_overlap[c] <= 0.0) continue;
+    if (results.overlap[c] <= 0.0) continue;
     const std::uint32_t i = nl.first[c], j = nl.second[c];
     snap.pairs.push_back(i);
     snap.pairs.push_back(j);
     const Vec3 n = s.contact_normal(c);
-    snap.branch.push_back(n * (p.radius[i] + p.radius[j] - s.pair_overlap[c]));
-    const Vec3& f = s.pair_force[c];
+    snap.branch.push_back(n * (p.radius[i] + p.radius[j] - results.overlap[c]));
+    const Vec3& f = results.force[c];
     snap.normal_force.push_back(-f.dot(n));
     snap.tangential_force.push_back(f - f.dot(n) * n);
     snap.sliding.push_back(nl.state[c].sliding);

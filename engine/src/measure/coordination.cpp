@@ -9,13 +9,13 @@ namespace qs {
 double redundancy_factor(double Z, double f_sliding) { return Z * (3.0 - 2.0 * f_sliding) / 12.0; }
 
 Coordination coordination(const System& s) {
-  s.require_measurable("the coordination");
+  const std::vector<double>& overlap = s.pair_results().overlap;
   Coordination r;
   const NeighborList& nl = s.neighbors;
   const std::size_t np = s.particles.size();
   std::vector<int> count(np, 0);
   for (std::size_t c = 0; c < nl.size(); ++c) {
-    if (s.pair_overlap[c] <= 0.0) continue;  // N > 0 exactly when overlapping
+    if (overlap[c] <= 0.0) continue;  // N > 0 exactly when overlapping
     ++r.contacts;
     if (nl.state[c].sliding) ++r.sliding;
     ++count[nl.first[c]];

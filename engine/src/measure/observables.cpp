@@ -9,15 +9,15 @@
 namespace qs {
 
 double unbalanced_force(const System& s) {
-  s.require_measurable("the unbalanced force");
+  const PairResults& results = s.pair_results();
   const Particles& p = s.particles;
   double net = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) net += p.force[i].norm();
   double contact = 0.0;
   std::size_t contacts = 0;
   for (std::size_t c = 0; c < s.neighbors.size(); ++c) {
-    if (s.pair_overlap[c] <= 0.0) continue;
-    contact += s.pair_force[c].norm();
+    if (results.overlap[c] <= 0.0) continue;
+    contact += results.force[c].norm();
     ++contacts;
   }
   if (contacts == 0 || contact == 0.0) return net > 0.0 ? 1.0 : 0.0;

@@ -3,37 +3,40 @@
 #include <algorithm>
 #include <cmath>
 
-#include "quicksand/contact/hertz.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {
 
 Mat3 contact_stress(const System& s) {
   // Summed in pair order on one thread: the same bits for any thread count.
-  s.require_measurable("the contact stress");
+  const PairResults& r = s.pair_results();
   Mat3 sum = Mat3::Zero();
   const NeighborList& nl = s.neighbors;
   for (std::size_t c = 0; c < nl.size(); ++c) {
-    if (s.pair_overlap[c] <= 0.0) continue;
+    if (r.overlap[c] <= 0.0) continue;
     const double branch = s.particles.radius[nl.first[c]] + s.particles.radius[nl.second[c]];
     // Force on `second` is minus the stored force on `first`.
-    sum.noalias() -= branch * s.contact_normal(c) * s.pair_force[c].transpose();
+    sum.noalias() -= branch * s.contact_normal(c) * r.force[c].transpose();
   }
   return sum / s.cell.volume();
 }
 
 double contact_modulus(const System& s) {
-  s.require_measurable("the contact modulus");
+  const PairResults& r = s.pair_results();
   const NeighborList& nl = s.neighbors;
-  const double e_eff = s.material.effective_modulus();
   double sum = 0.0;
-  for (std::size_t c = 0; c < nl.size(); ++c) {
-    const double overlap = s.pair_overlap[c];
-    if (overlap <= 0.0) continue;
-    const double ri = s.particles.radius[nl.first[c]], rj = s.particles.radius[nl.second[c]];
-    const double kn = hertz::normal_stiffness(e_eff, hertz::contact_radius(ri * rj / (ri + rj), overlap));
-    sum += kn * (ri + rj) * (ri + rj);
-  }
+  s.contact.visit([&](auto normal, auto, auto) {
+    using Normal = typename decltype(normal)::type;
+    const auto params = Normal::params(s.material, s.contact.settings<Normal>());
+    for (std::size_t c = 0; c < nl.size(); ++c) {
+      const double overlap = r.overlap[c];
+      if (overlap <= 0.0) continue;
+      const double ri = s.particles.radius[nl.first[c]], rj = s.particles.radius[nl.second[c]];
+      const double a = Normal::contact_radius(params, ri * rj / (ri + rj), overlap);
+      const double kn = Normal::stiffness(params, a, overlap);
+      sum += kn * (ri + rj) * (ri + rj);
+    }
+  });
   return sum / (5.0 * s.cell.volume());
 }
 

@@ -111,14 +111,20 @@ inline void HistoryBlock::store_eight(std::size_t q, ContactState* const (&recor
 QUICKSAND_SIMD_END
 #endif
 
+// Whether a tangential law keeps the Mindlin-Deresiewicz branch memory
+// (axis, T*, T**, mode): the laws that declare history of their own do; the
+// others neither read nor change it.
+template <class Law>
+inline constexpr bool keeps_branch_memory = Law::history.size() > 0;
+
 // One contact through a block law (the laws' single-contact interface).
 template <class Law>
 void update_one(ContactState& c, const Vec3& dtan, double normal_force, double shear_stiffness, double friction) {
   HistoryBlock b;
-  b.load<Law::has_branch_state>(0, c);
+  b.load<keeps_branch_memory<Law>>(0, c);
   b.set_input(0, dtan, normal_force, shear_stiffness);
   Law::update(b, 1, friction);
-  b.store<Law::has_branch_state>(0, c);
+  b.store<keeps_branch_memory<Law>>(0, c);
 }
 
 }  // namespace qs

@@ -20,11 +20,11 @@ class Control {
   virtual void apply(System& system) = 0;
   // For controls with a target (the stress servo): is it reached and held?
   virtual bool converged() const { return false; }
-  // Asked before the step's apply(): whether the control measures the
-  // coming step (its next apply reads the contact stress), or may report
-  // converged() after this one, when its caller measures; the step is then
-  // a measurable one (System::advance). Unless a control says otherwise.
-  virtual bool needs_measurable_step() const { return true; }
+  // Asked before the step's apply(): whether the control reads the state
+  // the coming step leaves (its next apply reads the contact stress), or
+  // may report converged() after it, when its caller reads it. Unless a
+  // control says otherwise.
+  virtual bool reads_state_next() const { return true; }
   virtual std::string describe() const = 0;
 };
 
@@ -32,7 +32,7 @@ class Control {
 class FixedCell final : public Control {
  public:
   void apply(System& system) override;
-  bool needs_measurable_step() const override { return false; }
+  bool reads_state_next() const override { return false; }
   std::string describe() const override { return "none"; }
 };
 

@@ -14,7 +14,7 @@ class StrainRateControl final : public Control {
  public:
   StrainRateControl(const Vec3& rates, const Mat3& h_start, std::uint64_t start_step);
   void apply(System& system) override;
-  bool needs_measurable_step() const override { return false; }
+  bool reads_state_next() const override { return false; }
   std::string describe() const override;
   const Vec3& rates() const { return rates_; }
 

@@ -32,7 +32,7 @@ class StressServo final : public Control {
               const std::array<std::optional<double>, 3>& rates, const ServoSettings& s);
   void apply(System& system) override;
   bool converged() const override { return good_steps_ >= settings_.hold_steps; }
-  bool needs_measurable_step() const override;
+  bool reads_state_next() const override;
   std::string describe() const override;
   double last_stress_error() const { return last_error_; }
   int good_steps() const { return good_steps_; }

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "quicksand/contact/contact_model.hpp"
 #include "quicksand/control/stress_servo.hpp"
 #include "quicksand/material.hpp"
 #include "quicksand/system.hpp"
@@ -70,7 +71,7 @@ struct GuardSettings {
 // Shared by both commands.
 struct EngineSettings {
   Material material;
-  TangentialLaw law = TangentialLaw::mindlin_deresiewicz;
+  ContactModel contact;
   TimestepSettings timestep;
   NeighborSettings neighbor;
   int threads = 1;

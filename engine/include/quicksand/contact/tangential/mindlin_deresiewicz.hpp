@@ -1,5 +1,7 @@
-// Thornton's incremental Mindlin-Deresiewicz tangential law with loading,
-// unloading and reloading branches (as in TRUBAL, the code of Gong 2015).
+// Tangential law "mindlin_deresiewicz": Thornton's incremental
+// Mindlin-Deresiewicz law with loading, unloading and reloading branches (as
+// in TRUBAL, the code of Gong 2015); the interface of a tangential law is in
+// mindlin_noslip.hpp.
 //
 // Sources: R.D. Mindlin & H. Deresiewicz, J. Appl. Mech. 20 (1953) 327-344;
 // C. Thornton & K.K. Yin, Powder Technol. 65 (1991) 153-166, eqs. (9)-(14);
@@ -43,11 +45,15 @@
 // it is loaded with the same current stiffness 8 G* a theta.
 #pragma once
 #include <algorithm>
+#include <array>
+#include <cstddef>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 
 #include "quicksand/contact/history_block.hpp"
+#include "quicksand/contact/law.hpp"
+#include "quicksand/material.hpp"
 #include "quicksand/simd_target.hpp"
 
 namespace qs {
@@ -78,10 +84,29 @@ inline double cube_root_unit(double x) {
   return cube_root_newton(x);
 }
 
+class JsonReader;
+
 struct MindlinDeresiewicz {
   static constexpr const char* name = "mindlin_deresiewicz";
-  static constexpr bool has_branch_state = true;  // the branch memory (ContactState::axis, T*, T**, mode)
+  static constexpr const char* description =
+      "Mindlin-Deresiewicz (1953) after Thornton & Yin (1991): loading, unloading and reloading branches";
+  using Settings = NoSettings;
+  static Settings read(JsonReader&) { return {}; }
+  struct Params {
+    double g_eff = 0.0;  // G*
+  };
+  static Params params(const Material& m, const Settings&) { return {m.effective_shear_modulus()}; }
+  // The branch memory: the axis of the branches and the forces at the last
+  // reversals (signed along it), and the branch.
+  static constexpr std::array<HistoryField, 4> history{{
+      {"axis", HistoryField::Kind::vector, offsetof(ContactState, axis)},
+      {"t_star", HistoryField::Kind::scalar, offsetof(ContactState, t_star)},
+      {"t_2star", HistoryField::Kind::scalar, offsetof(ContactState, t_2star)},
+      {"mode", HistoryField::Kind::small_int, offsetof(ContactState, mode)},
+  }};
   static constexpr double kLoading = 0, kUnloading = 1, kReloading = 2;  // HistoryBlock::mode
+
+  static double stiffness(const Params& p, double a) { return 8.0 * p.g_eff * a; }
 
   // The first n contacts of the block, as SIMD loops: every branch of the
   // law is a select, and the vector arithmetic is written out in Eigen's
