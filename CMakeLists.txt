@@ -32,6 +32,8 @@ add_compile_options(-fno-math-errno -fno-trapping-math)
 add_compile_options(-falign-loops=32)
 if(QUICKSAND_NATIVE)
   add_compile_options(-march=native)
+  # (Eigen may fuse multiply-adds then: tests allow the last bits to differ.)
+  add_compile_definitions(QUICKSAND_NATIVE_BUILD)
 endif()
 # var: a program built with `flags` runs here, on a CPU with every feature
 # named after them (as __builtin_cpu_supports spells them).

@@ -6,6 +6,7 @@
 
 #include "quicksand/bench.hpp"
 #include "quicksand/info.hpp"
+#include "quicksand/models.hpp"
 #include "quicksand/prepare.hpp"
 #include "quicksand/run.hpp"
 #include "quicksand/types.hpp"
@@ -19,6 +20,7 @@ const char* kUsage =
     "  dem prepare CONFIG.json -o SAMPLE.h5 [--threads N] [--quiet]\n"
     "  dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume | --resume-if-matching] [--quiet]\n"
     "  dem info FILE.h5\n"
+    "  dem models [--json]\n"
     "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW]\n"
     "  dem --version\n"
     "Run 'dem COMMAND --help' for details. Config keys: docs/config.md.\n";
@@ -44,6 +46,12 @@ const char* kRunHelp =
 
 const char* kInfoHelp = "dem info FILE.h5\n  Prints what a sample, run or checkpoint file holds.\n";
 
+const char* kModelsHelp =
+    "dem models [--json]\n"
+    "  Lists what a config can name: the contact laws by kind (contact.normal,\n"
+    "  contact.damping, contact.tangential) and the loadings (control.type),\n"
+    "  each with its source; --json for programs.\n";
+
 const char* kBenchHelp =
     "dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW]\n"
     "  Measures ns per particle-step of constant-volume UTC (Hertz +\n"
@@ -67,7 +75,7 @@ struct Args {
   std::optional<int> threads;
   std::int64_t steps = 2000;
   int replicate = 1;
-  bool resume = false, resume_if_matching = false, quiet = false, help = false;
+  bool resume = false, resume_if_matching = false, quiet = false, help = false, json = false;
 };
 
 int parse_int(const std::string& flag, const std::string& v, long long lo, long long hi) {
@@ -96,6 +104,7 @@ Args parse(int argc, char** argv, int first) {
     else if (s == "--resume") a.resume = true;
     else if (s == "--resume-if-matching") a.resume_if_matching = true;
     else if (s == "--quiet" || s == "-q") a.quiet = true;
+    else if (s == "--json") a.json = true;
     else if (!s.empty() && s[0] == '-') throw qs::Error("unknown option " + s);
     else a.positional.push_back(s);
   }
@@ -138,6 +147,11 @@ int dispatch(int argc, char** argv) {
     need(a.positional.size() == 1, kInfoHelp);
     return qs::info_command(a.positional[0]);
   }
+  if (cmd == "models") {
+    if (a.help) return std::fputs(kModelsHelp, stdout), 0;
+    need(a.positional.empty(), kModelsHelp);
+    return qs::models_command(a.json);
+  }
   if (cmd == "bench") {
     if (a.help) return std::fputs(kBenchHelp, stdout), 0;
     qs::BenchOptions o;
@@ -148,7 +162,7 @@ int dispatch(int argc, char** argv) {
     o.tangential = a.tangential;
     return qs::bench_command(o);
   }
-  throw qs::Error("unknown command '" + cmd + "' (prepare, run, info, bench)");
+  throw qs::Error("unknown command '" + cmd + "' (prepare, run, info, models, bench)");
 }
 
 }  // namespace

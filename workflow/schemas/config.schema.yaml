@@ -91,8 +91,15 @@ properties:
       contact:
         type: object
         properties:
+          # (The names `dem models` lists; tests/python/test_models.py checks them.)
+          normal:
+            enum: [hertz, linear]
+            description: the normal contact law
+          damping:
+            enum: [critical_fraction]
+            description: the contact damping law
           tangential:
-            enum: [mindlin_deresiewicz, mindlin_noslip]
+            enum: [mindlin_deresiewicz, mindlin_noslip, cundall_strack]
             description: the tangential contact law
       timestep: {type: object}
 
@@ -243,7 +250,7 @@ properties:
             type: array
             minItems: 1
             default: [mindlin_deresiewicz, mindlin_noslip]
-            items: {enum: [mindlin_deresiewicz, mindlin_noslip]}
+            items: {enum: [mindlin_deresiewicz, mindlin_noslip, cundall_strack]}
           replicates: {type: integer, minimum: 1, default: 1}
       preparation:
         type: object

@@ -1,0 +1,55 @@
+#include "quicksand/models.hpp"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "quicksand/contact/registry.hpp"
+
+namespace qs {
+
+namespace {
+
+struct Entry {
+  std::string name, description;
+};
+
+template <class... Laws>
+std::vector<Entry> entries(LawList<Laws...>) {
+  return {Entry{Laws::name, Laws::description}...};
+}
+
+struct Kind {
+  const char* key;    // the config key that names one
+  const char* title;
+  std::vector<Entry> entries;
+};
+
+std::vector<Kind> kinds() {
+  return {{"contact.normal", "normal laws", entries(NormalLaws{})},
+          {"contact.damping", "damping laws", entries(DampingLaws{})},
+          {"contact.tangential", "tangential laws", entries(TangentialLaws{})}};
+}
+
+}  // namespace
+
+int models_command(bool json) {
+  if (json) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const Kind& k : kinds()) {
+      nlohmann::json list = nlohmann::json::array();
+      for (const Entry& e : k.entries) list.push_back({{"name", e.name}, {"description", e.description}});
+      out[k.key] = list;
+    }
+    std::printf("%s\n", out.dump(1).c_str());
+    return 0;
+  }
+  for (const Kind& k : kinds()) {
+    std::printf("%s (%s; the first is the default):\n", k.title, k.key);
+    for (const Entry& e : k.entries) std::printf("  %-20s %s\n", e.name.c_str(), e.description.c_str());
+  }
+  return 0;
+}
+
+}  // namespace qs
