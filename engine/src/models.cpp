@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "quicksand/contact/registry.hpp"
+#include "quicksand/control/registry.hpp"
 
 namespace qs {
 
@@ -27,9 +28,12 @@ struct Kind {
 };
 
 std::vector<Kind> kinds() {
+  std::vector<Entry> loadings;
+  for (const auto& [name, description] : LoadingSpec::registered()) loadings.push_back({name, description});
   return {{"contact.normal", "normal laws", entries(NormalLaws{})},
           {"contact.damping", "damping laws", entries(DampingLaws{})},
-          {"contact.tangential", "tangential laws", entries(TangentialLaws{})}};
+          {"contact.tangential", "tangential laws", entries(TangentialLaws{})},
+          {"control.type", "loadings", loadings}};
 }
 
 }  // namespace

@@ -8,8 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "quicksand/control/strain_rate.hpp"
-#include "quicksand/control/stress_servo.hpp"
+#include "quicksand/control/registry.hpp"
 #include "quicksand/io/atomic_file.hpp"
 #include "quicksand/io/sample.hpp"
 #include "quicksand/io/series.hpp"
@@ -54,37 +53,10 @@ class OutputSchedule {
   double next_;
 };
 
-// Whether the run may measure after the coming step (an output row, a
-// snapshot, the stop), so that the step is a measurable one
-// (System::advance): an unmeasured step stores no per-pair results and
-// leaves its closing half kick to the next, 5-8 % of a step. Under a
-// strain-rate control the deviatoric strain grows by the same amount every
-// step (a straight path in log strain), so a threshold the coming step can
-// reach lies within twice the last step's growth; under any other control,
-// or before the first growth is known, every step is measurable. (A
-// measurement of an unmeasured step throws: never a wrong number.)
-class MeasurementForecast {
- public:
-  explicit MeasurementForecast(bool strain_rate_control) : strain_rate_(strain_rate_control) {}
-  // Before a step, from eps_dev now.
-  void before_step(double eps_dev) { eps_before_ = eps_dev; }
-  void after_step(double eps_dev) { growth_ = std::abs(eps_dev - eps_before_); }
-  // (With a margin of a few roundings of eps_dev too: a growth lost in
-  // rounding must not leave a crossing unforeseen.)
-  bool may_reach(double eps_dev, double threshold) const {
-    return !strain_rate_ || growth_ < 0.0 || eps_dev + 2.0 * growth_ + 1e-14 * std::abs(eps_dev) >= threshold;
-  }
-
- private:
-  bool strain_rate_;
-  double eps_before_ = 0.0, growth_ = -1.0;  // (-1: not known yet)
-};
-
-// What a run needs besides the system to continue exactly.
+// What a run needs besides the system and its control to continue exactly.
 struct RunProgress {
   Mat3 h_reference = Mat3::Identity();  // strains are measured from here
   double next_output = 0.0;
-  int servo_good_steps = 0;
   double wall_seconds = 0.0;
   std::uint64_t sample_digest = 0;  // of the state the run started from
 };
@@ -108,7 +80,7 @@ void check_sane(const Observables& o, const System& s, const GuardSettings& guar
 
 void write_run_like(const std::string& path, const System& s, const Series& series,
                     const std::vector<Snapshot>& snapshots, const RunConfig& cfg, int threads, double wall,
-                    const RunProgress* progress) {
+                    const RunProgress* progress, const Control& control) {
   h5::MemoryFile file;
   {
     h5::write_attr(file, "config", cfg.text);
@@ -133,8 +105,9 @@ void write_run_like(const std::string& path, const System& s, const Series& seri
       h5::Handle g = h5::create_group(file, "resume");
       h5::write_mat3(g, "h_reference", progress->h_reference);
       h5::write_attr(g, "next_output", progress->next_output);
-      h5::write_attr(g, "servo_good_steps", static_cast<std::int64_t>(progress->servo_good_steps));
       h5::write_attr(g, "sample_digest", static_cast<std::int64_t>(progress->sample_digest));
+      h5::Handle c = h5::create_group(g, "control");
+      control.save(c);
     }
   }
   write_file_atomically(path, file.bytes());
@@ -147,7 +120,8 @@ std::optional<std::string> other_runs_checkpoint(const std::string& checkpoint, 
   h5::Handle file = h5::open_file(checkpoint);
   if (h5::read_attr_string(file, "config") != cfg.text) return checkpoint + " was written with a different config";
   h5::Handle rg = h5::open_group(file, "resume");
-  if (!h5::has_attr(rg, "sample_digest")) return checkpoint + " was written by an older engine";
+  if (!h5::has_attr(rg, "sample_digest") || !h5::exists(rg, "control"))
+    return checkpoint + " was written by an older engine";
   if (!sample_path.empty() && static_cast<std::uint64_t>(h5::read_attr_int(rg, "sample_digest")) !=
                                   state_digest(load_sample(sample_path, cfg.engine)))
     return checkpoint + " was written from another sample than " + sample_path;
@@ -162,15 +136,6 @@ void install_stop_signals() {
 }
 
 bool stop_requested() { return g_signal.load() != 0; }
-
-std::unique_ptr<Control> make_control(const ControlSettings& c, const System& s) {
-  if (c.type == "strain_rate") return std::make_unique<StrainRateControl>(c.rates, s.cell.h(), s.step);
-  if (c.type == "stress" || c.type == "mixed") {
-    std::array<std::optional<double>, 3> rates = c.axis_rates;
-    return std::make_unique<StressServo>(c.target, rates, c.servo);
-  }
-  return std::make_unique<FixedCell>();
-}
 
 int run_command(const RunOptions& opt) {
   const RunConfig cfg = read_run_config(opt.config_path);
@@ -189,7 +154,6 @@ int run_command(const RunOptions& opt) {
   Series series;
   std::vector<Snapshot> snapshots;
   RunProgress rp;
-  Mat3 h_start;
   bool resuming = false;
   if ((opt.resume || opt.resume_if_matching) && std::filesystem::exists(checkpoint)) {
     const std::optional<std::string> other = other_runs_checkpoint(checkpoint, cfg, opt.sample_path);
@@ -200,6 +164,7 @@ int run_command(const RunOptions& opt) {
     else
       std::fprintf(stderr, "dem run: %s; starting from the sample\n", other->c_str());
   }
+  std::unique_ptr<Control> control;
   if (resuming) {
     sys = load_sample(checkpoint, cfg.engine);
     h5::Handle file = h5::open_file(checkpoint);
@@ -217,10 +182,12 @@ int run_command(const RunOptions& opt) {
     h5::Handle rg = h5::open_group(file, "resume");
     rp.h_reference = h5::read_mat3(rg, "h_reference");
     rp.next_output = h5::read_attr_double(rg, "next_output");
-    rp.servo_good_steps = static_cast<int>(h5::read_attr_int(rg, "servo_good_steps"));
     rp.sample_digest = static_cast<std::uint64_t>(h5::read_attr_int(rg, "sample_digest"));
     rp.wall_seconds = h5::read_attr_double(file, "wall_seconds");
-    h_start = rp.h_reference;
+    // The loading from the run's first cell, then its own state.
+    control = cfg.control.make(LoadingStart{sys, rp.h_reference, 0});
+    h5::Handle cg = h5::open_group(rg, "control");
+    control->restore(cg);
   } else {
     if (opt.sample_path.empty()) throw Error("run: --sample is required");
     sys = load_sample(opt.sample_path, cfg.engine);
@@ -228,19 +195,9 @@ int run_command(const RunOptions& opt) {
     sys.time = 0.0;
     rp.h_reference = sys.cell.h();
     rp.sample_digest = state_digest(sys);
-    h_start = sys.cell.h();
+    control = cfg.control.make(LoadingStart{sys, rp.h_reference, 0});
+    series.set_extra_columns(control->series_names());
   }
-
-  // Controls that integrate from the run's start see the run's first state.
-  std::unique_ptr<Control> control;
-  {
-    System start_view;
-    start_view.cell = Cell(h_start);
-    start_view.step = 0;
-    control = make_control(cfg.control, start_view);
-  }
-  auto* servo = dynamic_cast<StressServo*>(control.get());
-  if (servo) servo->set_good_steps(rp.servo_good_steps);
 
   OutputSchedule schedule(cfg.output);
   if (resuming)
@@ -248,7 +205,7 @@ int run_command(const RunOptions& opt) {
   else {
     const Observables first = observe(sys, rp.h_reference);
     check_sane(first, sys, cfg.guards);
-    series.append(first);
+    series.append(first, control->series_values());
   }
   const std::vector<double>& snapshot_at = cfg.snapshots.at_eps_dev;
   auto take_due_snapshots = [&](double eps_dev) {
@@ -259,19 +216,24 @@ int run_command(const RunOptions& opt) {
   double eps_dev = current_eps_dev();
   take_due_snapshots(eps_dev);
 
-  const double v0 = Cell(h_start).volume();
-  const bool constant_volume = cfg.control.type == "strain_rate" && std::abs(cfg.control.rates.sum()) <=
-                                                                        1e-12 * cfg.control.rates.norm();
+  const double v0 = Cell(rp.h_reference).volume();
   Progress progress(opt.quiet, std::filesystem::path(opt.output_path).stem().string());
   double last_checkpoint = progress.elapsed_seconds();
   auto save_checkpoint = [&]() {
     rp.next_output = schedule.next();
-    rp.servo_good_steps = servo ? servo->good_steps() : 0;
-    write_run_like(checkpoint, sys, series, snapshots, cfg, threads, rp.wall_seconds + progress.elapsed_seconds(), &rp);
+    write_run_like(checkpoint, sys, series, snapshots, cfg, threads, rp.wall_seconds + progress.elapsed_seconds(),
+                   &rp, *control);
   };
 
   const StopSettings& stop = cfg.stop;
-  MeasurementForecast forecast(cfg.control.type == "strain_rate" && !stop.converged);
+  // Whether the strain after the coming step reaches a threshold. A loading
+  // that knows the coming cell (a prescribed strain path) says it exactly;
+  // for any other every step may.
+  const auto may_reach = [&](double threshold) {
+    if (stop.converged) return true;
+    const std::optional<Mat3> next = control->next_cell(sys);
+    return !next || deviatoric_strain(log_strain(*next, rp.h_reference)) >= threshold;
+  };
   // Whether anything measures after the coming step (a checkpoint too).
   const auto measured_after = [&](bool checkpoint_after) {
     if (checkpoint_after || stop_requested()) return true;
@@ -279,18 +241,18 @@ int run_command(const RunOptions& opt) {
     if (stop.steps && next_step >= static_cast<std::uint64_t>(*stop.steps)) return true;
     if (stop.time && sys.time + sys.dt >= *stop.time) return true;
     const std::optional<bool> output = schedule.due_at_step(next_step);
-    if (output ? *output : forecast.may_reach(eps_dev, schedule.next())) return true;
-    if (snapshots.size() < snapshot_at.size() && forecast.may_reach(eps_dev, snapshot_at[snapshots.size()]))
-      return true;
-    return stop.eps_dev && forecast.may_reach(eps_dev, *stop.eps_dev);
+    if (output ? *output : may_reach(schedule.next())) return true;
+    if (snapshots.size() < snapshot_at.size() && may_reach(snapshot_at[snapshots.size()])) return true;
+    return stop.eps_dev && may_reach(*stop.eps_dev);
   };
   bool recorded_last = true;
   while (true) {
     const bool done = (stop.eps_dev && eps_dev >= *stop.eps_dev) ||
                       (stop.steps && sys.step >= static_cast<std::uint64_t>(*stop.steps)) ||
-                      (stop.time && sys.time >= *stop.time) || (stop.converged && control->converged());
+                      (stop.time && sys.time >= *stop.time) || (stop.converged && control->converged()) ||
+                      control->finished();
     if (done) break;
-    // (A signal after an unmeasured step: the next one is measurable.)
+    // (A signal after a step that left its state incomplete: the next one is complete.)
     if (stop_requested() && sys.complete()) {
       save_checkpoint();
       progress.finish();
@@ -300,17 +262,15 @@ int run_command(const RunOptions& opt) {
     }
     const bool checkpoint_after = cfg.checkpoint.every_seconds > 0 &&
                                   progress.elapsed_seconds() - last_checkpoint >= cfg.checkpoint.every_seconds;
-    forecast.before_step(eps_dev);
     sys.advance(*control, measured_after(checkpoint_after));
     eps_dev = current_eps_dev();
-    forecast.after_step(eps_dev);
     take_due_snapshots(eps_dev);
-    recorded_last = schedule.due(sys.step, eps_dev);
+    recorded_last = schedule.due(sys.step, eps_dev) || control->marks_state();
     if (recorded_last) {
       const Observables o = observe(sys, rp.h_reference);
       check_sane(o, sys, cfg.guards);
-      series.append(o);
-      if (constant_volume && std::abs(sys.cell.volume() / v0 - 1.0) > 1e-10)
+      series.append(o, control->series_values());
+      if (control->keeps_volume() && std::abs(sys.cell.volume() / v0 - 1.0) > 1e-10)
         throw Error("run: cell volume drifted by " + std::to_string(sys.cell.volume() / v0 - 1.0) +
                     " under a constant-volume control at step " + std::to_string(sys.step));
       double fraction = -1.0;
@@ -336,12 +296,12 @@ int run_command(const RunOptions& opt) {
   if (!recorded_last) {
     const Observables o = observe(sys, rp.h_reference);
     check_sane(o, sys, cfg.guards);
-    series.append(o);
+    series.append(o, control->series_values());
   }
   progress.finish();
   try {
     write_run_like(opt.output_path, sys, series, snapshots, cfg, threads, rp.wall_seconds + progress.elapsed_seconds(),
-                   nullptr);
+                   nullptr, *control);
   } catch (const Error& e) {
     if (!std::filesystem::exists(checkpoint)) throw;
     throw Error(std::string(e.what()) + "; the checkpoint " + checkpoint +

@@ -111,6 +111,7 @@ void Stepper::advance(System& s, Control& control, bool measured) {
   if (!complete) pending_half_kick_ = 0.5 * dt;
   ++s.step;
   s.time += dt;
+  if (complete) control.after_step(s);
 }
 
 

@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "quicksand/control/control.hpp"
 #include "quicksand/matrix_entries.hpp"
 
 namespace qs {
@@ -74,7 +73,5 @@ Vec3 System::fluctuation_momentum() const {
   for (std::size_t i = 0; i < particles.size(); ++i) m += particles.mass[i] * particles.u[i];
   return m;
 }
-
-void FixedCell::apply(System& system) { system.cell.set_velocity_gradient(Mat3::Zero()); }
 
 }  // namespace qs

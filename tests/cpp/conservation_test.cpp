@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "quicksand/control/control.hpp"
+#include "quicksand/control/fixed_cell.hpp"
 #include "quicksand/measure/coordination.hpp"
 #include "test_helpers.hpp"
 

@@ -723,6 +723,39 @@ TEST(HostileConfig, WrongTypes) {
   expect_one_line_naming(run_error(R"({ "meta": [1, 2], )" + kStop + "}"), "'meta' must be an object");
 }
 
+TEST(HostileConfig, CyclicAndDrainedLoadings) {
+  const auto cyclic = [](const std::string& keys, const std::string& rest = "") {
+    return run_error(R"({ "control": { "type": "cyclic_undrained")" + keys + " }" + rest + " }");
+  };
+  expect_one_line_naming(cyclic(""), "'control.csr' is required");
+  expect_one_line_naming(cyclic(R"(, "csr": -0.1)"), "'control.csr'");
+  expect_one_line_naming(cyclic(R"(, "csr": 0.1, "path": "torsion")"), "'control.path' must be");
+  expect_one_line_naming(cyclic(R"(, "csr": 0.1, "max_cycles": 0)"), "'control.max_cycles'");
+  expect_one_line_naming(cyclic(R"(, "csr": 0.1, "liquefaction": { "double_amplitude": "5%" })"),
+                         "'control.liquefaction.double_amplitude' must be a number");
+  expect_one_line_naming(cyclic(R"(, "csr": 0.1, "liquefaction": { "strain": 0.05 })"),
+                         "control.liquefaction.strain");
+  expect_one_line_naming(cyclic(R"(, "csr": 0.1)", R"(, "output": { "every_strain": 0.001 })"),
+                         "'output.every_strain' cannot space a cyclic_undrained run's outputs");
+  // A cyclic test ends by itself: no stop criterion needed.
+  EXPECT_NO_THROW((void)read_run_config_text(R"({ "control": { "type": "cyclic_undrained", "csr": 0.1 } })"));
+
+  const auto drained = [](const std::string& keys, const std::string& rest = "") {
+    return run_error(R"({ "control": { "type": "drained")" + keys + " }" + rest + " }");
+  };
+  expect_one_line_naming(drained(R"(, "axial_strain": 0.1)"), "'control.lateral_stress' is required");
+  expect_one_line_naming(drained(R"(, "lateral_stress": 1e5, "axial_rate": 0, "axial_strain": 0.1)"),
+                         "'control.axial_rate' must not be zero");
+  expect_one_line_naming(drained(R"(, "lateral_stress": 1e5, "servo": { "gain": 2 }, "axial_strain": 0.1)"),
+                         "'control.servo.gain'");
+  // Without its end strain a drained test needs a stop criterion.
+  expect_one_line_naming(drained(R"(, "lateral_stress": 1e5)"), "'stop' needs at least one of");
+  EXPECT_NO_THROW((void)read_run_config_text(
+      R"({ "control": { "type": "drained", "lateral_stress": 1e5, "axial_strain": 0.1 } })"));
+  expect_one_line_naming(run_error(R"({ "control": { "type": "cyclic" }, "stop": { "steps": 1 } })"),
+                         "'control.type' must be one of strain_rate, stress, mixed, none, cyclic_undrained, drained");
+}
+
 TEST(HostileConfig, TopLevelNotAnObject) {
   expect_one_line_naming(run_error("[1, 2, 3]"), "top level must be an object");
   expect_one_line_naming(prepare_error("\"particles\""), "top level must be an object");

@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "quicksand/control/control.hpp"
+#include "quicksand/control/fixed_cell.hpp"
 #include "quicksand/io/config.hpp"
 #include "quicksand/io/json_reader.hpp"
 #include "test_helpers.hpp"

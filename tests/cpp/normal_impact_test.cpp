@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "quicksand/control/control.hpp"
+#include "quicksand/control/fixed_cell.hpp"
 #include "test_helpers.hpp"
 
 namespace qs::test {

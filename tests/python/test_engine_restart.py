@@ -28,9 +28,20 @@ def sample(tmp_path_factory):
     return prepare_sample(tmp_path_factory.mktemp("sample"), [0.28e-3, 0.29e-3, 0.30e-3], [80, 160, 80], seed=7)
 
 
-def run_config(d, steps=3000, checkpoint_seconds=300.0):
-    return write_json(d / "utc.json", {
-        "control": {"type": "strain_rate", "rates": [1e-4, -5e-5, -5e-5]},
+# The loadings whose runs must resume exactly: a strain path, a cyclic test
+# (killed mid-cycle: its direction, reversal count and strain ranges are
+# part of the checkpoint) and a drained test (its servo's state).
+LOADINGS = {
+    "strain_rate": {"type": "strain_rate", "rates": [1e-4, -5e-5, -5e-5]},
+    "cyclic_undrained": {"type": "cyclic_undrained", "csr": 0.02, "rate": 1e-4, "max_cycles": 100000,
+                         "liquefaction": {"double_amplitude": 0, "p_ratio": 0}},
+    "drained": {"type": "drained", "lateral_stress": 1e5, "axial_rate": 1e-4},
+}
+
+
+def run_config(d, steps=3000, checkpoint_seconds=300.0, loading="strain_rate"):
+    return write_json(d / f"{loading}.json", {
+        "control": LOADINGS[loading],
         "stop": {"steps": steps}, "output": {"every_steps": 10},
         "checkpoint": {"every_seconds": checkpoint_seconds},
     })
@@ -63,10 +74,11 @@ def test_thread_count_does_not_change_bits(sample, tmp_path):
     assert_bit_identical(outs[0][1], outs[1][1])
 
 
-def test_sigkill_then_resume_is_bit_identical(sample, tmp_path):
+@pytest.mark.parametrize("loading", sorted(LOADINGS))
+def test_sigkill_then_resume_is_bit_identical(sample, tmp_path, loading):
     steps = 40000
     reference = tmp_path / "ref.h5"
-    cfg = run_config(tmp_path, steps=steps, checkpoint_seconds=0.05)
+    cfg = run_config(tmp_path, steps=steps, checkpoint_seconds=0.05, loading=loading)
     started = time.time()
     subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(reference),
                     "--quiet"], check=True, capture_output=True)
@@ -100,6 +112,18 @@ def test_sigkill_then_resume_is_bit_identical(sample, tmp_path):
     series, final = read_all(out)
     assert_bit_identical(ref_series, series)
     assert_bit_identical(ref_final, final)
+    if loading == "cyclic_undrained":
+        reversals = series["reversals"]
+        killed_row = int(killed_at // 10)
+        assert reversals[killed_row] >= 2 and reversals[-1] > reversals[killed_row] + 2, \
+            "the kill falls among reversals, and more follow it"
+        # Every reversal is a row of its own (the loops' tips), at |q| >= q_cyc.
+        steps_between = series["step"][1:] - series["step"][:-1]
+        assert (steps_between < 10).any(), "reversal rows between the regular ones"
+        tips = (reversals[1:] - reversals[:-1]) > 0
+        assert ((reversals[1:] - reversals[:-1])[tips] == 1).all()
+        q_cyc = 2 * LOADINGS[loading]["csr"] * series["p"][0]
+        assert (series["q"][1:][tips] >= q_cyc).all()
 
 
 def test_sigterm_writes_checkpoint_and_resume_completes(sample, tmp_path):

@@ -18,9 +18,6 @@ struct RunOptions {
   bool quiet = false;
 };
 
-// Builds the control a config asks for, starting from the system's state.
-std::unique_ptr<Control> make_control(const ControlSettings& c, const System& s);
-
 int run_command(const RunOptions& options);
 
 // Set by SIGINT/SIGTERM: the run writes a checkpoint and stops.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "quicksand/io/json_reader.hpp"
 #include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/stress.hpp"
 #include "quicksand/system.hpp"
@@ -96,6 +97,54 @@ std::string StressServo::describe() const {
   }
   o << ")";
   return o.str();
+}
+
+void StressServo::save(hid_t group) const {
+  h5::write_attr(group, "good_steps", static_cast<std::int64_t>(good_steps_));
+  h5::write_attr(group, "calls", static_cast<std::int64_t>(calls_));
+  h5::write_attr(group, "last_error", last_error_);
+  h5::write_mat3(group, "L", L_);
+}
+
+void StressServo::restore(hid_t group) {
+  good_steps_ = static_cast<int>(h5::read_attr_int(group, "good_steps"));
+  calls_ = static_cast<std::uint64_t>(h5::read_attr_int(group, "calls"));
+  last_error_ = h5::read_attr_double(group, "last_error");
+  L_ = h5::read_mat3(group, "L");
+}
+
+ServoSettings read_servo_settings(JsonReader r, ServoSettings s) {
+  s.gain = r.number("gain", s.gain, 1e-6, 1.0);
+  s.max_rate = r.number("max_rate", s.max_rate, 1e-12, 1e3);
+  s.stress_tolerance = r.number("stress_tolerance", s.stress_tolerance, 1e-9, 1.0);
+  s.unbalanced_tolerance = r.number("unbalanced_tolerance", s.unbalanced_tolerance, 1e-12, 10.0);
+  s.hold_steps = static_cast<int>(r.integer("hold_steps", s.hold_steps, 1, 100'000'000));
+  s.update_every = static_cast<int>(r.integer("update_every", s.update_every, 1, 100'000));
+  r.finish();
+  return s;
+}
+
+StressControl::Settings StressControl::read(JsonReader& keys) {
+  Settings s;
+  const auto t = keys.numbers("target", 3, -1e12, 1e12);
+  for (int a = 0; a < 3; ++a) s.target[a] = t[a];
+  s.servo = read_servo_settings(keys.object("servo"));
+  return s;
+}
+
+MixedControl::Settings MixedControl::read(JsonReader& keys) {
+  Settings s;
+  const auto t = keys.optional_numbers("target", 3, -1e12, 1e12);
+  const auto e = keys.optional_numbers("rates", 3, -1e3, 1e3);
+  for (int a = 0; a < 3; ++a) {
+    if (t[a].has_value() == e[a].has_value())
+      keys.fail("target", "and 'rates' must give exactly one non-null value per axis (axis " + std::to_string(a) +
+                              ")");
+    s.target[a] = t[a];
+    s.rates[a] = e[a];
+  }
+  s.servo = read_servo_settings(keys.object("servo"));
+  return s;
 }
 
 }  // namespace qs

@@ -16,42 +16,6 @@ namespace {
 constexpr double kHuge = std::numeric_limits<double>::max();
 constexpr std::int64_t kMaxParticles = 50'000'000;  // beyond this a config is a typo
 
-void read_servo(JsonReader r, ServoSettings& s) {
-  s.gain = r.number("gain", s.gain, 1e-6, 1.0);
-  s.max_rate = r.number("max_rate", s.max_rate, 1e-12, 1e3);
-  s.stress_tolerance = r.number("stress_tolerance", s.stress_tolerance, 1e-9, 1.0);
-  s.unbalanced_tolerance = r.number("unbalanced_tolerance", s.unbalanced_tolerance, 1e-12, 10.0);
-  s.hold_steps = static_cast<int>(r.integer("hold_steps", s.hold_steps, 1, 100'000'000));
-  s.update_every = static_cast<int>(r.integer("update_every", s.update_every, 1, 100'000));
-  r.finish();
-}
-
-void read_control(JsonReader r, ControlSettings& c) {
-  c.type = r.string("type", c.type);
-  if (c.type == "strain_rate") {
-    const auto v = r.numbers("rates", 3, -1e3, 1e3);
-    c.rates = Vec3(v[0], v[1], v[2]);
-  } else if (c.type == "stress") {
-    const auto t = r.numbers("target", 3, -1e12, 1e12);
-    for (int a = 0; a < 3; ++a) c.target[a] = t[a];
-    read_servo(r.object("servo"), c.servo);
-  } else if (c.type == "mixed") {
-    const auto t = r.optional_numbers("target", 3, -1e12, 1e12);
-    const auto e = r.optional_numbers("rates", 3, -1e3, 1e3);
-    for (int a = 0; a < 3; ++a) {
-      if (t[a].has_value() == e[a].has_value())
-        r.fail("target", "and 'rates' must give exactly one non-null value per axis (axis " +
-                             std::to_string(a) + ")");
-      c.target[a] = t[a];
-      c.axis_rates[a] = e[a];
-    }
-    read_servo(r.object("servo"), c.servo);
-  } else if (c.type != "none") {
-    r.fail("type", "must be one of strain_rate, stress, mixed, none (got \"" + c.type + "\")");
-  }
-  r.finish();
-}
-
 std::string dump(const json& j) { return j.dump(); }
 
 CompactionEnd parse_compaction_end(const std::string& name, JsonReader& r) {
@@ -120,7 +84,11 @@ RunConfig read_run_config_json(const json& j) {
   RunConfig c;
   c.text = dump(j);
   c.engine.read(r);
-  read_control(r.object("control"), c.control);
+  {
+    JsonReader control = r.object("control");
+    c.control = LoadingSpec::read(control);
+    control.finish();
+  }
   {
     JsonReader s = r.object("stop");
     c.stop.eps_dev = s.optional_number("eps_dev", 0.0, 10.0);
@@ -128,8 +96,11 @@ RunConfig read_run_config_json(const json& j) {
     c.stop.time = s.optional_number("time", 0.0, kHuge);
     c.stop.converged = s.boolean("converged", false);
     s.finish();
-    if (!c.stop.any()) s.fail("", "needs at least one of eps_dev, steps, time, converged");
-    if (c.stop.converged && c.control.type != "stress" && c.control.type != "mixed")
+    if (!c.stop.any() && !c.control.ends_by_itself())
+      s.fail("", "needs at least one of eps_dev, steps, time, converged (a " + std::string(c.control.type()) +
+                     " loading does not end the run by itself)");
+    const std::string type = c.control.type();
+    if (c.stop.converged && type != StressControl::name && type != MixedControl::name)
       s.fail("converged", "needs a stress or mixed control");
   }
   {
@@ -137,6 +108,9 @@ RunConfig read_run_config_json(const json& j) {
     c.output.every_steps = o.optional_integer("every_steps", 1, std::numeric_limits<std::int32_t>::max());
     c.output.every_strain = o.optional_number("every_strain", 1e-12, 10.0);
     if (c.output.every_steps && c.output.every_strain) o.fail("every_steps", "and 'every_strain' are exclusive");
+    if (c.output.every_strain && c.control.reverses_strain())
+      o.fail("every_strain", "cannot space a " + std::string(c.control.type()) +
+                                 " run's outputs (its strain goes back and forth): use output.every_steps");
     if (!c.output.every_steps && !c.output.every_strain) c.output.every_steps = 100;
     JsonReader fine = o.object("fine");
     c.output.fine_until_eps_dev = fine.number("until_eps_dev", 0.0, 0.0, 10.0);
@@ -235,7 +209,7 @@ PrepareConfig read_prepare_config_json(const json& j) {
     s.arrest_stress_fraction = p.number("arrest_stress_fraction", s.arrest_stress_fraction, 0.5, 1.0);
     s.arrest_margin = p.number("arrest_margin", s.arrest_margin, 0.0, 0.1);
     s.max_steps = p.integer("max_steps", s.max_steps, 1, std::numeric_limits<std::int64_t>::max() / 2);
-    read_servo(p.object("servo"), s.servo);
+    s.servo = read_servo_settings(p.object("servo"), s.servo);
     p.finish();
   }
   r.finish();

@@ -2,7 +2,16 @@
 
 namespace qs {
 
-void Series::append(const Observables& o) {
+void Series::set_extra_columns(std::vector<std::string> names) {
+  extra_names = std::move(names);
+  extra.assign(extra_names.size(), {});
+}
+
+void Series::append(const Observables& o, const std::vector<double>& extra_values) {
+  if (extra_values.size() != extra.size())
+    throw Error("internal error: a series row with " + std::to_string(extra_values.size()) + " extra values for " +
+                std::to_string(extra.size()) + " columns");
+  for (std::size_t k = 0; k < extra.size(); ++k) extra[k].push_back(extra_values[k]);
   step.push_back(static_cast<std::int64_t>(o.step));
   time.push_back(o.time);
   strain.push_back(o.strain);
@@ -62,6 +71,12 @@ void Series::write(hid_t group) const {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) flat[9 * k + 3 * r + c] = stress[k](r, c);
   h5::write_doubles(group, "stress", flat.data(), {n, 3, 3});
+  for (std::size_t k = 0; k < extra.size(); ++k) h5::write_doubles(group, extra_names[k], extra[k].data(), {n});
+  if (!extra_names.empty()) {
+    std::string names;
+    for (const std::string& name : extra_names) names += (names.empty() ? "" : ",") + name;
+    h5::write_attr(group, "extra", names);
+  }
 }
 
 void Series::read(hid_t group) {
@@ -76,6 +91,18 @@ void Series::read(hid_t group) {
   for (std::size_t k = 0; k < n; ++k)
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) stress[k](r, c) = flat[9 * k + 3 * r + c];
+  std::vector<std::string> names;
+  if (h5::has_attr(group, "extra")) {
+    const std::string list = h5::read_attr_string(group, "extra");
+    for (std::size_t start = 0; start <= list.size();) {
+      const std::size_t comma = list.find(',', start);
+      names.push_back(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  }
+  set_extra_columns(names);
+  for (std::size_t k = 0; k < names.size(); ++k) extra[k] = h5::read_doubles(group, names[k], {n});
 }
 
 }  // namespace qs

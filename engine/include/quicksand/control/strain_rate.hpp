@@ -1,24 +1,39 @@
-// "strain_rate": constant principal strain rates (compression positive) along
-// the cell axes, L = diag(-e1, -e2, -e3). The cell is set from the elapsed
-// time, h(t) = exp(L t) h0, rather than accumulated step by step, so the
-// volume of a constant-volume path (e1 + e2 + e3 = 0) stays constant to
+// Loading "strain_rate": constant principal strain rates (compression
+// positive) along the cell axes, L = diag(-e1, -e2, -e3). The cell is set from
+// the elapsed time, h(t) = exp(L t) h0, rather than accumulated step by step,
+// so the volume of a constant-volume path (e1 + e2 + e3 = 0) stays constant to
 // round-off over any number of steps.
 #pragma once
 #include <cstdint>
 
 #include "quicksand/control/control.hpp"
+#include "quicksand/control/loading_start.hpp"
 
 namespace qs {
 
+class JsonReader;
+
 class StrainRateControl final : public Control {
  public:
+  static constexpr const char* name = "strain_rate";
+  static constexpr const char* description =
+      "constant principal strain rates control.rates = [e1, e2, e3] (1/s, compression positive)";
+  struct Settings {
+    Vec3 rates = Vec3::Zero();
+  };
+  static Settings read(JsonReader& keys);
+
   StrainRateControl(const Vec3& rates, const Mat3& h_start, std::uint64_t start_step);
+  StrainRateControl(const Settings& s, const LoadingStart& start);
   void apply(System& system) override;
   bool reads_state_next() const override { return false; }
+  bool keeps_volume() const override;
+  std::optional<Mat3> next_cell(const System& system) const override;
   std::string describe() const override;
   const Vec3& rates() const { return rates_; }
 
  private:
+  Mat3 cell_at(std::uint64_t step_after, double dt) const;
   Vec3 rates_;
   Mat3 h_start_;
   std::uint64_t start_step_;

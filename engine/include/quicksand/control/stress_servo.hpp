@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "quicksand/control/control.hpp"
+#include "quicksand/io/hdf5.hpp"
 
 namespace qs {
 
@@ -25,7 +26,12 @@ struct ServoSettings {
   int update_every = 10;       // steps between stress measurements (L held in between)
 };
 
-class StressServo final : public Control {
+class JsonReader;
+
+// Reads control.servo (the servo's own keys).
+ServoSettings read_servo_settings(JsonReader keys, ServoSettings defaults = {});
+
+class StressServo : public Control {
  public:
   // For each axis either a target stress (Pa) or a fixed strain rate (1/s).
   StressServo(const std::array<std::optional<double>, 3>& target,
@@ -33,10 +39,11 @@ class StressServo final : public Control {
   void apply(System& system) override;
   bool converged() const override { return good_steps_ >= settings_.hold_steps; }
   bool reads_state_next() const override;
+  void save(hid_t group) const override;
+  void restore(hid_t group) override;
   std::string describe() const override;
   double last_stress_error() const { return last_error_; }
   int good_steps() const { return good_steps_; }
-  void set_good_steps(int n) { good_steps_ = n; }
 
  private:
   std::array<std::optional<double>, 3> target_, rates_;
@@ -46,6 +53,34 @@ class StressServo final : public Control {
   double last_error_ = 1.0;
   Mat3 L_ = Mat3::Zero();
   std::uint64_t calls_ = 0;
+};
+
+// Loading "stress": every axis servoed to a target principal stress.
+class StressControl final : public StressServo {
+ public:
+  static constexpr const char* name = "stress";
+  static constexpr const char* description =
+      "a servo to the target principal stresses control.target = [s1, s2, s3] (Pa), shear stresses to zero";
+  struct Settings {
+    std::array<std::optional<double>, 3> target;
+    ServoSettings servo;
+  };
+  static Settings read(JsonReader& keys);
+  StressControl(const Settings& s, const System&) : StressServo(s.target, {}, s.servo) {}
+};
+
+// Loading "mixed": some axes at a fixed strain rate, the others servoed.
+class MixedControl final : public StressServo {
+ public:
+  static constexpr const char* name = "mixed";
+  static constexpr const char* description =
+      "per axis a strain rate (control.rates) or a target stress (control.target), the other null";
+  struct Settings {
+    std::array<std::optional<double>, 3> target, rates;
+    ServoSettings servo;
+  };
+  static Settings read(JsonReader& keys);
+  MixedControl(const Settings& s, const System&) : StressServo(s.target, s.rates, s.servo) {}
 };
 
 }  // namespace qs

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "quicksand/contact/contact_model.hpp"
+#include "quicksand/control/registry.hpp"
 #include "quicksand/control/stress_servo.hpp"
 #include "quicksand/material.hpp"
 #include "quicksand/system.hpp"
@@ -26,13 +27,6 @@ struct TimestepSettings {
 struct NeighborSettings {
   double skin_fraction = 0.1;  // skin as a fraction of the mean particle diameter
   double skin(const Particles& p) const { return skin_fraction * 2.0 * mean_radius(p); }
-};
-
-struct ControlSettings {
-  std::string type = "strain_rate";  // strain_rate | stress | mixed | none
-  Vec3 rates = Vec3(1.0e-4, -5.0e-5, -5.0e-5);
-  std::array<std::optional<double>, 3> target, axis_rates;  // stress / mixed
-  ServoSettings servo;
 };
 
 struct StopSettings {
@@ -80,7 +74,7 @@ struct EngineSettings {
 
 struct RunConfig {
   EngineSettings engine;
-  ControlSettings control;
+  LoadingSpec control;
   StopSettings stop;
   OutputSettings output;
   CheckpointSettings checkpoint;

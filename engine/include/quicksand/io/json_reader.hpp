@@ -34,7 +34,7 @@ class JsonReader {
   // Throws naming the first key that was never read.
   void finish() const;
 
-  std::string where(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string where(const std::string& key) const { return path_.empty() || key.empty() ? path_ + key : path_ + "." + key; }
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
 
  private:

@@ -2,6 +2,7 @@
 // quantity, all of equal length, appended at every output.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "quicksand/io/hdf5.hpp"
@@ -15,11 +16,15 @@ struct Series {
       kinetic_energy, unbalanced_force, inertial_number;
   std::vector<Vec3> strain;
   std::vector<Mat3> stress;
+  // What the run's loading adds to every row (Control::series_names), by name.
+  std::vector<std::string> extra_names;
+  std::vector<std::vector<double>> extra;
 
   std::size_t size() const { return step.size(); }
-  void append(const Observables& o);
+  void set_extra_columns(std::vector<std::string> names);
+  void append(const Observables& o, const std::vector<double>& extra_values = {});
   void write(hid_t group) const;
-  void read(hid_t group);  // for resuming from a checkpoint
+  void read(hid_t group);  // for resuming from a checkpoint (the extra columns too)
 };
 
 }  // namespace qs

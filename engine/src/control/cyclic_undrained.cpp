@@ -1,0 +1,118 @@
+#include "quicksand/control/cyclic_undrained.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "quicksand/io/json_reader.hpp"
+#include "quicksand/measure/strain.hpp"
+#include "quicksand/measure/stress.hpp"
+#include "quicksand/system.hpp"
+
+namespace qs {
+
+CyclicUndrained::Settings CyclicUndrained::read(JsonReader& keys) {
+  Settings s;
+  s.csr = keys.number("csr", -1.0, 1e-6, 10.0);
+  if (s.csr < 0.0) keys.fail("csr", "is required (the cyclic stress ratio q_cyc / (2 p'_0))");
+  s.rate = keys.number("rate", s.rate, 1e-12, 1e3);
+  const std::string path = keys.string("path", "triaxial");
+  if (path != "triaxial" && path != "plane_strain") keys.fail("path", "must be \"triaxial\" or \"plane_strain\"");
+  s.plane_strain = path == "plane_strain";
+  s.max_cycles = static_cast<int>(keys.integer("max_cycles", s.max_cycles, 1, 1'000'000));
+  JsonReader l = keys.object("liquefaction");
+  s.double_amplitude = l.number("double_amplitude", s.double_amplitude, 0.0, 10.0);
+  s.p_ratio = l.number("p_ratio", s.p_ratio, 0.0, 1.0);
+  l.finish();
+  return s;
+}
+
+CyclicUndrained::CyclicUndrained(const Settings& s, const LoadingStart& start)
+    : s_(s), h_start_(start.h_start), start_step_(start.start_step) {
+  pattern_ = s.plane_strain ? std::array<double, 3>{1.0, 0.0, -1.0} : std::array<double, 3>{1.0, -0.5, -0.5};
+  p0_ = mean_contact_stress(start.state);
+  q_cyc_ = 2.0 * s.csr * p0_;
+}
+
+void CyclicUndrained::check_liquefaction(double axial_strain, double p) {
+  half_min_ = std::min(half_min_, axial_strain);
+  half_max_ = std::max(half_max_, axial_strain);
+  const double double_amplitude = std::max(half_max_, previous_max_) - std::min(half_min_, previous_min_);
+  if (s_.double_amplitude > 0.0 && double_amplitude >= s_.double_amplitude) liquefied_ = true;
+  if (s_.p_ratio > 0.0 && p < s_.p_ratio * p0_) liquefied_ = true;
+}
+
+void CyclicUndrained::after_step(const System& system) {
+  const Mat3 sigma = contact_stress(system);
+  const Vec3 principal = principal_values(sigma);
+  const double lateral = s_.plane_strain ? sigma(2, 2) : 0.5 * (sigma(1, 1) + sigma(2, 2));
+  const double q = deviatoric_stress(principal);
+  const double q_signed = sigma(0, 0) >= lateral ? q : -q;
+  const double axial = log_strain(system.cell.h(), h_start_)[0];
+  check_liquefaction(axial, mean_stress(principal));
+  // A reversal at the stress limit starts a new half cycle.
+  reversed_ = (direction_ > 0 && q_signed >= q_cyc_) || (direction_ < 0 && q_signed <= -q_cyc_);
+  if (reversed_) {
+    direction_ = -direction_;
+    ++reversals_;
+    previous_min_ = half_min_;
+    previous_max_ = half_max_;
+    half_min_ = half_max_ = axial;
+  }
+}
+
+void CyclicUndrained::apply(System& system) {
+  // The cell from the net axial strain, exact in the step count (the volume
+  // stays constant to round-off over any number of cycles).
+  net_steps_ += direction_;
+  const double e = static_cast<double>(net_steps_) * s_.rate * system.dt;
+  Mat3 L = Mat3::Zero(), stretch = Mat3::Zero();
+  for (int a = 0; a < 3; ++a) {
+    L(a, a) = -direction_ * s_.rate * pattern_[a];
+    stretch(a, a) = std::exp(-e * pattern_[a]);
+  }
+  system.cell.set_velocity_gradient(L);
+  system.cell.set_h(stretch * h_start_);
+}
+
+bool CyclicUndrained::finished() const { return liquefied_ || reversals_ / 2 >= s_.max_cycles; }
+
+std::vector<double> CyclicUndrained::series_values() const {
+  return {static_cast<double>(reversals_ / 2), static_cast<double>(reversals_)};
+}
+
+void CyclicUndrained::save(hid_t group) const {
+  h5::write_attr(group, "p0", p0_);
+  h5::write_attr(group, "q_cyc", q_cyc_);
+  h5::write_attr(group, "direction", static_cast<std::int64_t>(direction_));
+  h5::write_attr(group, "net_steps", static_cast<std::int64_t>(net_steps_));
+  h5::write_attr(group, "reversals", static_cast<std::int64_t>(reversals_));
+  const double range[4] = {half_min_, half_max_, previous_min_, previous_max_};
+  h5::write_doubles(group, "axial_ranges", range, {4});
+  h5::write_attr(group, "liquefied", static_cast<std::int64_t>(liquefied_));
+  h5::write_attr(group, "reversed", static_cast<std::int64_t>(reversed_));
+}
+
+void CyclicUndrained::restore(hid_t group) {
+  p0_ = h5::read_attr_double(group, "p0");
+  q_cyc_ = h5::read_attr_double(group, "q_cyc");
+  direction_ = h5::read_attr_int(group, "direction") > 0 ? 1 : -1;
+  net_steps_ = h5::read_attr_int(group, "net_steps");
+  reversals_ = static_cast<int>(h5::read_attr_int(group, "reversals"));
+  const auto range = h5::read_doubles(group, "axial_ranges", {4});
+  half_min_ = range[0];
+  half_max_ = range[1];
+  previous_min_ = range[2];
+  previous_max_ = range[3];
+  liquefied_ = h5::read_attr_int(group, "liquefied") != 0;
+  reversed_ = h5::read_attr_int(group, "reversed") != 0;
+}
+
+std::string CyclicUndrained::describe() const {
+  std::ostringstream o;
+  o << "cyclic_undrained CSR " << s_.csr << " (q_cyc " << q_cyc_ / 1e3 << " kPa), " << s_.rate << " 1/s, "
+    << (s_.plane_strain ? "plane strain" : "triaxial");
+  return o.str();
+}
+
+}  // namespace qs

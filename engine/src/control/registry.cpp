@@ -1,0 +1,109 @@
+#include "quicksand/control/registry.hpp"
+
+#include <type_traits>
+#include <utility>
+
+#include "quicksand/io/json_reader.hpp"
+
+namespace qs {
+
+namespace {
+
+// f(LoadingTag<C>{}, index as a constant) for every registered loading.
+template <class C>
+struct LoadingTag {
+  using type = C;
+};
+template <class F, class... Cs, std::size_t... I>
+void for_each_loading(LoadingList<Cs...>, std::index_sequence<I...>, F&& f) {
+  (f(LoadingTag<Cs>{}, std::integral_constant<std::size_t, I>{}), ...);
+}
+template <class F, class... Cs>
+void for_each_loading(LoadingList<Cs...> list, F&& f) {
+  for_each_loading(list, std::index_sequence_for<Cs...>{}, std::forward<F>(f));
+}
+
+// A control constructed from (settings, start), whichever constructor it has.
+template <class C>
+std::unique_ptr<Control> construct(const typename C::Settings& s, const LoadingStart& start) {
+  if constexpr (std::is_constructible_v<C, const typename C::Settings&, const LoadingStart&>)
+    return std::make_unique<C>(s, start);
+  else
+    return std::make_unique<C>(s, start.state);
+}
+
+}  // namespace
+
+LoadingSpec::LoadingSpec() : settings_(std::in_place_index<0>) {}
+
+LoadingSpec LoadingSpec::read(JsonReader& control) {
+  LoadingSpec spec;
+  const std::string type = control.string("type", StrainRateControl::name);  // (the list's first)
+  bool found = false;
+  std::string names;
+  for_each_loading(Loadings{}, [&](auto tag, auto k) {
+    using C = typename decltype(tag)::type;
+    names += std::string(names.empty() ? "" : ", ") + C::name;
+    if (type != C::name) return;
+    spec.index_ = k;
+    spec.settings_.template emplace<decltype(k)::value>(C::read(control));
+    found = true;
+  });
+  if (!found) control.fail("type", "must be one of " + names + " (got \"" + type + "\")");
+  return spec;
+}
+
+std::unique_ptr<Control> LoadingSpec::make(const LoadingStart& start) const {
+  std::unique_ptr<Control> out;
+  for_each_loading(Loadings{}, [&](auto tag, auto k) {
+    using C = typename decltype(tag)::type;
+    if (k == index_) out = construct<C>(std::get<decltype(k)::value>(settings_), start);
+  });
+  return out;
+}
+
+// Optional traits of a loading's Settings (absent: false).
+template <class S, class = void>
+struct HasEnd : std::false_type {};
+template <class S>
+struct HasEnd<S, std::void_t<decltype(std::declval<const S&>().ends_by_itself())>> : std::true_type {};
+template <class S, class = void>
+struct HasReversals : std::false_type {};
+template <class S>
+struct HasReversals<S, std::void_t<decltype(std::declval<const S&>().reverses_strain())>> : std::true_type {};
+
+bool LoadingSpec::ends_by_itself() const {
+  return std::visit(
+      [](const auto& s) {
+        if constexpr (HasEnd<std::decay_t<decltype(s)>>::value) return s.ends_by_itself();
+        return false;
+      },
+      settings_);
+}
+
+bool LoadingSpec::reverses_strain() const {
+  return std::visit(
+      [](const auto& s) {
+        if constexpr (HasReversals<std::decay_t<decltype(s)>>::value) return s.reverses_strain();
+        return false;
+      },
+      settings_);
+}
+
+const char* LoadingSpec::type() const {
+  const char* out = "";
+  for_each_loading(Loadings{}, [&](auto tag, auto k) {
+    if (k == index_) out = decltype(tag)::type::name;
+  });
+  return out;
+}
+
+std::vector<std::pair<const char*, const char*>> LoadingSpec::registered() {
+  std::vector<std::pair<const char*, const char*>> out;
+  for_each_loading(Loadings{}, [&](auto tag, auto) {
+    out.emplace_back(decltype(tag)::type::name, decltype(tag)::type::description);
+  });
+  return out;
+}
+
+}  // namespace qs
