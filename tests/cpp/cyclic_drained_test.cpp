@@ -98,6 +98,22 @@ TEST(CyclicUndrained, EndsAtTheDoubleAmplitudeStrainOrTheCycleLimit) {
   System b = s;
   for (int k = 0; k < 100 && !by_strain.finished(); ++k) b.advance(by_strain);
   EXPECT_TRUE(by_strain.liquefied());
+  // With end "all", the strain criterion alone does not end it while p'
+  // (an elastic sample's: it stays near p'_0) has not met its own.
+  cs.p_ratio = 0.05;
+  cs.end_when_all = true;
+  cs.max_cycles = 3;
+  CyclicUndrained by_both(cs, LoadingStart{s, s.cell.h(), 0});
+  System c = s;
+  for (int k = 0; k < 100000 && !by_both.finished(); ++k) c.advance(by_both);
+  EXPECT_FALSE(by_both.liquefied());
+  EXPECT_EQ(by_both.reversals(), 6);
+  // ... and p' ratio 1.0 (met at once) with it ends it.
+  cs.p_ratio = 1.0;
+  CyclicUndrained by_both_met(cs, LoadingStart{s, s.cell.h(), 0});
+  System d = s;
+  for (int k = 0; k < 100 && !by_both_met.finished(); ++k) d.advance(by_both_met);
+  EXPECT_TRUE(by_both_met.liquefied());
 }
 
 TEST(DrainedTriaxial, HoldsTheLateralStressAndEndsAtItsAxialStrain) {

@@ -23,6 +23,9 @@ CyclicUndrained::Settings CyclicUndrained::read(JsonReader& keys) {
   JsonReader l = keys.object("liquefaction");
   s.double_amplitude = l.number("double_amplitude", s.double_amplitude, 0.0, 10.0);
   s.p_ratio = l.number("p_ratio", s.p_ratio, 0.0, 1.0);
+  const std::string end = l.string("end", "first");
+  if (end != "first" && end != "all") l.fail("end", "must be \"first\" or \"all\"");
+  s.end_when_all = end == "all";
   l.finish();
   return s;
 }
@@ -38,8 +41,13 @@ void CyclicUndrained::check_liquefaction(double axial_strain, double p) {
   half_min_ = std::min(half_min_, axial_strain);
   half_max_ = std::max(half_max_, axial_strain);
   const double double_amplitude = std::max(half_max_, previous_max_) - std::min(half_min_, previous_min_);
-  if (s_.double_amplitude > 0.0 && double_amplitude >= s_.double_amplitude) liquefied_ = true;
-  if (s_.p_ratio > 0.0 && p < s_.p_ratio * p0_) liquefied_ = true;
+  if (s_.double_amplitude > 0.0 && double_amplitude >= s_.double_amplitude) strain_met_ = true;
+  if (s_.p_ratio > 0.0 && p < s_.p_ratio * p0_) p_met_ = true;
+  const bool strain_on = s_.double_amplitude > 0.0, p_on = s_.p_ratio > 0.0;
+  if (s_.end_when_all)
+    liquefied_ = (strain_on || p_on) && (!strain_on || strain_met_) && (!p_on || p_met_);
+  else
+    liquefied_ = strain_met_ || p_met_;
 }
 
 void CyclicUndrained::after_step(const System& system) {
@@ -90,6 +98,8 @@ void CyclicUndrained::save(hid_t group) const {
   const double range[4] = {half_min_, half_max_, previous_min_, previous_max_};
   h5::write_doubles(group, "axial_ranges", range, {4});
   h5::write_attr(group, "liquefied", static_cast<std::int64_t>(liquefied_));
+  h5::write_attr(group, "strain_met", static_cast<std::int64_t>(strain_met_));
+  h5::write_attr(group, "p_met", static_cast<std::int64_t>(p_met_));
   h5::write_attr(group, "reversed", static_cast<std::int64_t>(reversed_));
 }
 
@@ -105,6 +115,8 @@ void CyclicUndrained::restore(hid_t group) {
   previous_min_ = range[2];
   previous_max_ = range[3];
   liquefied_ = h5::read_attr_int(group, "liquefied") != 0;
+  strain_met_ = h5::read_attr_int(group, "strain_met") != 0;
+  p_met_ = h5::read_attr_int(group, "p_met") != 0;
   reversed_ = h5::read_attr_int(group, "reversed") != 0;
 }
 

@@ -9,7 +9,8 @@
 // q_cyc by at most one step's increment. The run ends at liquefaction (the
 // double-amplitude axial strain over the last two half cycles reaches
 // control.liquefaction.double_amplitude, or p' falls below
-// control.liquefaction.p_ratio of p'_0; a criterion at 0 is off) or after
+// control.liquefaction.p_ratio of p'_0; a criterion at 0 is off; with
+// control.liquefaction.end "all", once both have been met) or after
 // control.max_cycles cycles. Every output row records the cycle (reversals
 // / 2, from 0) and the reversals so far; the series holds every reversal
 // point (the loops' tips) besides its regular rows.
@@ -36,6 +37,7 @@ class CyclicUndrained final : public Control {
     int max_cycles = 50;
     double double_amplitude = 0.05;  // liquefied at this double-amplitude axial strain (0: off)
     double p_ratio = 0.05;           // ... or when p' < this fraction of p'_0 (0: off)
+    bool end_when_all = false;       // end once every criterion on is met, not the first
     bool ends_by_itself() const { return true; }  // (max_cycles)
     bool reverses_strain() const { return true; }
   };
@@ -70,6 +72,7 @@ class CyclicUndrained final : public Control {
   int reversals_ = 0;
   // Axial strain range of the current and the previous half cycle.
   double half_min_ = 0.0, half_max_ = 0.0, previous_min_ = 0.0, previous_max_ = 0.0;
+  bool strain_met_ = false, p_met_ = false;
   bool liquefied_ = false;
   bool reversed_ = false;  // the last step's state was a reversal
 };
