@@ -70,6 +70,25 @@ studies:
   preparation:
     protocols: [arrested, converged]
 
+# The tests beyond the paper, small: two CSRs on the loosest and the densest
+# sample for a few cycles, and a short drained run of each.
+cyclic:
+  porosities: [0.425, 0.405]
+  csr: [0.05, 0.15]
+  replicates: 1
+  path: triaxial
+  rate: 1.0e-5
+  max_cycles: 4
+  liquefaction: {double_amplitude: 0.05, p_ratio: 0.05}
+  every_steps: 50
+drained:
+  porosities: [0.425, 0.405]
+  replicates: 1
+  lateral_stress: null
+  axial_rate: 1.0e-4
+  axial_strain: 0.02
+  every_steps: 100
+
 results: results/ci
 python: /usr/bin/python3
 

@@ -81,7 +81,8 @@ shear:
 # its own (snakemake -j2 study_rate, study_replicates, study_tangential,
 # study_preparation; all four and a report over them: snakemake -j2 studies).
 # Outputs under results/studies/NAME/ (claims_matrix.csv, summary.csv,
-# report.md, figures/). `snakemake -j2` alone runs none of them.
+# report.md, figures/). `snakemake -j2` alone runs none of them; `snakemake -j2
+# studies` runs them all and the cyclic and drained tests below.
 studies:
   # Porosities the rate and preparation studies run beside the base ones, to
   # locate where the response changes class.
@@ -96,6 +97,31 @@ studies:
     laws: [mindlin_deresiewicz, mindlin_noslip]
   preparation:
     protocols: [arrested, converged]
+
+# Beyond the paper: cyclic undrained tests (snakemake -j2 cyclic), every CSR on
+# each replicate sample of each porosity (replicate 1 is the base sample, 2 and
+# 3 the replicate study's), outputs under results/studies/cyclic/. The axial
+# strain rate is reversed at q = +-2 CSR p'_0; every liquefaction criterion is
+# followed until met or max_cycles (cycles = reversals / 2).
+cyclic:
+  porosities: [0.425, 0.405]
+  csr: [0.04, 0.06, 0.08, 0.12, 0.2, 0.3]
+  replicates: 3
+  path: triaxial             # or plane_strain
+  rate: 1.0e-5               # 1/s
+  max_cycles: 30
+  liquefaction: {double_amplitude: 0.05, p_ratio: 0.05}
+  every_steps: 50            # besides a row at every reversal
+
+# Drained triaxial compression (snakemake -j2 drained) of the same samples at
+# the lateral stress `lateral_stress` (null: mean_stress), beside the undrained runs.
+drained:
+  porosities: [0.425, 0.405]
+  replicates: 3
+  lateral_stress: null
+  axial_rate: 1.0e-4
+  axial_strain: 0.2
+  every_steps: 100
 
 # Output directory (samples, runs, configs, logs, figures, onsets). Never committed.
 results: results

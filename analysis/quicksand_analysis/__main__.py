@@ -10,6 +10,8 @@ Subcommands::
   same-results DIR_A DIR_B [--under samples runs ...]
   study PLAN.json --claims paper/claims.yaml --outdir DIR [--smooth W]
   studies-report DIR [DIR ...] --md report.md --html report.html
+  cyclic PLAN.json --outdir DIR     N_L table, figures, report of cyclic runs
+  drained PLAN.json --outdir DIR    table, figure, report of drained runs
   xdmf RUN.h5 [-o RUN.xdmf] [--time eps_dev|time]
   force-chains RUN.h5 [--snapshot K ... | --at start|rf_min|end ...] -o PNG
          [--slice-axis y] [--slice-width 2] [--smooth W]
@@ -151,6 +153,55 @@ def cmd_study(args):
     return 0
 
 
+def _loading_plan(file, test):
+    import json
+
+    try:
+        with open(file, encoding="utf-8") as fh:
+            plan = json.load(fh)
+    except FileNotFoundError:
+        raise AnalysisError(f"{file}: no such file") from None
+    except ValueError as exc:
+        raise AnalysisError(f"{file}: not valid JSON ({exc})") from None
+    if not isinstance(plan, dict) or plan.get("study") != test or not isinstance(plan.get("runs"), list):
+        raise AnalysisError(f"{file}: not a {test} plan (keys study = {test!r}, runs)")
+    return plan
+
+
+def cmd_loading_test(args):
+    import dataclasses
+
+    from .io import read_run
+    from .loading_report import KINDS, save_loading_result, write_loading_report
+
+    test = args.command
+    plan = _loading_plan(args.plan, test)
+    settings = plan.get("settings") or {}
+    out = args.outdir
+    os.makedirs(out, exist_ok=True)
+    figures_dir = os.path.join(out, "figures")
+    if test == "cyclic":
+        from .cyclic import analyze_cyclic, summary_rows
+        from .cyclic_figures import write_cyclic_figures
+
+        results = [analyze_cyclic(read_run(f)) for f in plan["runs"]]
+        _write_csv(os.path.join(out, "summary.csv"), summary_rows(results))
+        liquefaction = settings.get("liquefaction") or {}
+        figures = write_cyclic_figures(results, float(liquefaction.get("double_amplitude", 0.05)),
+                                       float(liquefaction.get("p_ratio", 0.05)), figures_dir)
+    else:
+        from .drained import analyze_drained
+        from .drained_figures import write_drained_figures
+
+        results = [analyze_drained(read_run(f)) for f in plan["runs"]]
+        figures = write_drained_figures(results, plan.get("undrained", []), figures_dir)
+    _write_csv(os.path.join(out, "runs.csv"), [dataclasses.asdict(r) for r in results])
+    save_loading_result(test, settings, results, figures, os.path.join(out, "result.json"))
+    blocks = KINDS[test][1](results, settings, figures)
+    write_loading_report(test, blocks, os.path.join(out, "report.md"), os.path.join(out, "report.html"))
+    return 0
+
+
 def cmd_studies_report(args):
     from .study_report import load_result, write_combined_report
 
@@ -161,7 +212,10 @@ def cmd_studies_report(args):
         fig_dir = os.path.join(d, "figures")
         figures[r.study] = [(os.path.join(fig_dir, f), f[:-4]) for f in sorted(os.listdir(fig_dir))
                             if f.endswith(".png")] if os.path.isdir(fig_dir) else []
-    write_combined_report(results, figures, args.md, args.html)
+    from .loading_report import load_loading_result
+
+    beyond = [block for d in args.loadings for block in load_loading_result(os.path.join(d, "result.json"))[1]]
+    write_combined_report(results, figures, args.md, args.html, beyond)
     return 0
 
 
@@ -249,9 +303,18 @@ def build_parser():
 
     p = sub.add_parser("studies-report", help="one report over several studies (their output directories)")
     p.add_argument("dirs", nargs="+", metavar="DIR")
+    p.add_argument("--loadings", nargs="*", default=[], metavar="DIR",
+                   help="output directories of the cyclic and drained tests, reported after the studies")
     p.add_argument("--md", required=True, metavar="report.md")
     p.add_argument("--html", required=True, metavar="report.html")
     p.set_defaults(func=cmd_studies_report)
+
+    for test, what in (("cyclic", "cyclic undrained runs: N_L by criterion, CSR-N_L figures, report"),
+                       ("drained", "drained triaxial runs: peak and end values, figure, report")):
+        p = sub.add_parser(test, help=what)
+        p.add_argument("plan", metavar="PLAN.json", help="the workflow's plan: {study, settings, runs[, undrained]}")
+        p.add_argument("--outdir", required=True, metavar="DIR")
+        p.set_defaults(func=cmd_loading_test)
 
     p = sub.add_parser("xdmf", help="XDMF sidecar of a run file's snapshots (for ParaView)")
     p.add_argument("run", metavar="RUN.h5")

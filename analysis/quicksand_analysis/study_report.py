@@ -194,8 +194,9 @@ def write_study_report(result, figures, md, html):
     _write(blocks, md, html)
 
 
-def write_combined_report(results, figures_by_study, md, html):
-    """All studies: the matrix over every condition first, then each study."""
+def write_combined_report(results, figures_by_study, md, html, beyond=()):
+    """All studies: the matrix over every condition first, then each study,
+    then the tests beyond the paper (their report blocks)."""
     results = sorted(results, key=lambda r: list(AXES).index(r.study) if r.study in AXES else 99)
     blocks = [("h1", "Which of Gong (2015)'s claims hold, and under what"),
               ("p", "Every claim of paper/claims.yaml checked under every condition of every study "
@@ -204,6 +205,8 @@ def write_combined_report(results, figures_by_study, md, html):
     blocks += [("h2", "Claims that fail under every condition")] + failing_everywhere_blocks(results)
     for r in results:
         blocks += study_blocks(r, figures_by_study.get(r.study, []))
+    if beyond:
+        blocks += [("h1", "Beyond the paper: cyclic and drained loading")] + list(beyond)
     _write(blocks, md, html)
 
 

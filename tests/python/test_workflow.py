@@ -11,7 +11,6 @@ except one dry run from the repository root with --nolock.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import re
@@ -29,9 +28,9 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 if shutil.which("/usr/bin/snakemake"):
     SNAKEMAKE = ["/usr/bin/snakemake"]
 
-spec = importlib.util.spec_from_file_location("engine_config", ROOT / "workflow/scripts/engine_config.py")
-ec = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(ec)
+sys.path.insert(0, str(ROOT / "workflow" / "scripts"))
+import engine_config as ec  # noqa: E402  (workflow/scripts/engine_config.py)
+import study_plan as sp  # noqa: E402  (workflow/scripts/study_plan.py)
 
 DEFAULT_POROSITIES = [0.425, 0.419, 0.414, 0.411, 0.408, 0.405]
 ENGINE_KEYS = {"material", "contact", "timestep"}
@@ -444,7 +443,8 @@ def test_end_to_end_with_stand_in_engine(tmp_path):
     ci = yaml.safe_load((wd / "config/ci.yaml").read_text())
     cfg = ec.apply_defaults(ec.normalize_config(ec.deep_merge(default_config(), ci)))
     cfg["porosities"] = [0.410, 0.390]
-    assert json.loads((R / "configs/UPS_n0.390.json").read_text()) == ec.run_json(cfg, "UPS", 0.390)
+    assert json.loads((R / "configs/UPS_n0.390.json").read_text()) == sp.run_json(
+        cfg, sp.RunSpec("UPS", sp.SampleSpec(0.390)))
     assert json.loads((R / "configs/prepare_n0.410.json").read_text()) == ec.prepare_json(cfg, 0.410)
 
     # up to date: nothing to do

@@ -31,6 +31,7 @@ RUN_SPECS = sp.all_runs(config, STUDIES)
 BASE_RUNS = sp.base_runs(config)
 SAMPLES = [f"{R}/samples/{name}.h5" for name in dict.fromkeys(r.sample.name for r in BASE_RUNS)]
 RUNS = [f"{R}/runs/{r.name}.h5" for r in BASE_RUNS]
+S = f"{R}/studies"  # the studies' and the cyclic and drained tests' outputs
 ONSETS = f"{R}/onsets.csv"
 FIGURES = f"{R}/figures"
 ORDER_OK = f"{R}/onset_order.ok"

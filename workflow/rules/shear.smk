@@ -1,5 +1,6 @@
-# Undrained shear: every run by name (workflow/scripts/study_plan.py), the base
-# experiment's (every strain path on every base sample) and the studies'.
+# Shear runs: every run by name (workflow/scripts/study_plan.py), the base
+# experiment's (every strain path on every base sample), the studies', and
+# the cyclic and drained tests'.
 
 rule run_config:
     output:
@@ -36,15 +37,14 @@ rule shear:
     params:
         steps=shear_steps,
         estimate=lambda wc: estimate_command(wc.run, shear_steps(wc)),
-        what=lambda wc: RUN_SPECS[wc.run].path,
+        what=lambda wc: sp.describe_run(config, RUN_SPECS[wc.run]),
     threads: config["threads"]
     priority: 5
     resources:
         mem_mb=2000,
         runtime=lambda wc: runtime_minutes(shear_steps(wc)),
     message:
-        "Shearing {input.sample} along {params.what} to "
-        f"eps_dev={config['eps_dev_end']:g} -> {{output}}; progress in {{log}}"
+        "Shearing {input.sample}: {params.what} -> {output}; progress in {log}"
     shell:
         # A run stopped part-way (a kill, a full disk) continues from its
         # checkpoint when the job is run again; a checkpoint of other inputs

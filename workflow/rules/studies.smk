@@ -1,12 +1,11 @@
 # The studies (config `studies:`): each varies the base experiment along one
 # axis, and each is a target of its own:
 #   snakemake -j2 study_rate | study_replicates | study_tangential | study_preparation
-#   snakemake -j2 studies        # all four, and results/studies/report.md over them
+#   snakemake -j2 studies        # all four, the cyclic and drained tests
+#                                # (rules/loading_tests.smk), and results/studies/report.md
 # Their samples and runs are named like the base experiment's
 # (workflow/scripts/study_plan.py) and shared with it wherever they are the
 # same job; their outputs go to results/studies/NAME/.
-
-S = f"{R}/studies"
 
 
 def study_run_files(wc):
@@ -63,37 +62,15 @@ def study_outputs(name):
     return [f"{S}/{name}/{f}" for f in ("claims_matrix.csv", "report.md", "report.html")]
 
 
-rule study_rate:
-    """The strain-rate study: the claims at every factor on the rates."""
-    input:
-        study_outputs("rate"),
-
-
-rule study_replicates:
-    """The replicate study: the claims on independent samples of each porosity."""
-    input:
-        study_outputs("replicates"),
-
-
-rule study_tangential:
-    """The contact-law study: the claims with each tangential law."""
-    input:
-        study_outputs("tangential"),
-
-
-rule study_preparation:
-    """The preparation study: the claims for each protocol at the same porosities."""
-    input:
-        study_outputs("preparation"),
-
-
 rule studies_report:
     input:
         results=expand(f"{S}/{{study}}/result.json", study=STUDIES),
+        loadings=expand(f"{S}/{{test}}/result.json", test=LOADING_TESTS),
         code=analysis_sources(),
     params:
         analysis=ANALYSIS,
         dirs=" ".join(f"{S}/{name}" for name in STUDIES),
+        loadings=" ".join(f"{S}/{name}" for name in LOADING_TESTS),
     output:
         md=f"{S}/report.md",
         html=f"{S}/report.html",
@@ -106,11 +83,5 @@ rule studies_report:
     message:
         "Writing the report over the studies -> {output.md}"
     shell:
-        "{params.analysis} studies-report {params.dirs} --md {output.md} --html {output.html} > {log} 2>&1"
-
-
-rule studies:
-    """Every study, and the report over all of them."""
-    input:
-        [f for name in STUDIES for f in study_outputs(name)],
-        f"{S}/report.md",
+        "{params.analysis} studies-report {params.dirs} --loadings {params.loadings} --md {output.md}"
+        " --html {output.html} > {log} 2>&1"

@@ -265,6 +265,92 @@ properties:
             items: {enum: [arrested, converged]}
           replicates: {type: integer, minimum: 1, default: 1}
 
+  cyclic:
+    description: >
+      cyclic undrained tests (snakemake -j2 cyclic): every CSR on every listed
+      porosity's samples (the base samples, and replicates as the replicate
+      study's), outputs under results/studies/cyclic/
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      porosities:
+        description: porosities tested (a base porosity reuses its sample)
+        type: array
+        default: []
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      csr:
+        description: cyclic stress ratios q_cyc / (2 p'_0)
+        type: array
+        default: []
+        items: {type: number, exclusiveMinimum: 0}
+      replicates:
+        description: samples per porosity (the base sample is replicate 1)
+        type: integer
+        minimum: 1
+        default: 1
+      path:
+        description: triaxial (lateral axes at -rate/2) or plane_strain (axis 2 fixed)
+        enum: [triaxial, plane_strain]
+        default: triaxial
+      rate:
+        description: axial strain rate, 1/s, reversed at +-q_cyc
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-5
+      max_cycles:
+        type: integer
+        minimum: 1
+        default: 30
+      liquefaction:
+        description: >
+          the criteria, each measured (the run goes on until every one is met or
+          max_cycles): double-amplitude axial strain, and p' below p_ratio p'_0
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          double_amplitude: {type: number, minimum: 0, default: 0.05}
+          p_ratio: {type: number, minimum: 0, maximum: 1, default: 0.05}
+      every_steps:
+        description: output interval in steps (every reversal is an output too)
+        type: integer
+        minimum: 1
+        default: 50
+
+  drained:
+    description: >
+      drained triaxial compression (snakemake -j2 drained): the listed porosities'
+      samples at a constant lateral stress, outputs under results/studies/drained/
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      porosities:
+        type: array
+        default: []
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      replicates: {type: integer, minimum: 1, default: 1}
+      lateral_stress:
+        description: the lateral effective stress, Pa (null -- the samples' mean_stress)
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
+      axial_rate:
+        description: axial strain rate, 1/s
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0e-4
+      axial_strain:
+        description: the axial (log) strain at which the runs end
+        type: number
+        exclusiveMinimum: 0
+        default: 0.2
+      every_steps:
+        type: integer
+        minimum: 1
+        default: 100
+
   schedule:
     description: how the workflow estimates its engine jobs' times
     type: object

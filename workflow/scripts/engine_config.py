@@ -224,6 +224,8 @@ def semantic_errors(config: dict) -> list[str]:
     for name in config.get("strain_paths", {}) or {}:
         if name == "prepare":
             errors.append("strain_paths.prepare: 'prepare' is reserved (it names the prepare configs); rename the path")
+        if name in ("CTX", "CPS", "DTC"):
+            errors.append(f"strain_paths.{name}: '{name}' names the cyclic and drained tests' runs; rename the path")
     particles = config.get("particles") or {}
     d, c = particles.get("diameters", []), particles.get("counts", [])
     if isinstance(d, list) and isinstance(c, list) and len(d) != len(c):
@@ -320,6 +322,19 @@ def run_json(config: dict, path: str, porosity: float) -> dict:
         }
     )
     return deep_merge(doc, config.get("shear") or {})
+
+
+def loading_run_json(config: dict, path: str, porosity: float, loading: dict) -> dict:
+    """A run JSON of another loading than a strain path (its control, stop and
+    output given), on sample ``porosity``."""
+    label = porosity_label(porosity)
+    doc = copy.deepcopy(_plain(config.get("engine") or {}))
+    doc.update(copy.deepcopy(loading))
+    doc.update({"threads": int(config["threads"]),
+                "meta": {"path": path, "porosity": float(porosity), "sample": sample_name(label)}})
+    shear = copy.deepcopy(_plain(config.get("shear") or {}))
+    shear.pop("snapshots", None)  # (spaced in eps_dev, which a cyclic test goes back and forth in)
+    return deep_merge(doc, shear)
 
 
 def dumps(doc: dict) -> str:

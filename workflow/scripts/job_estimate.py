@@ -58,7 +58,29 @@ def run_steps(run: dict, min_radius: float) -> int:
     if kind == "strain_rate" and "eps_dev" in stop:
         rate = deviatoric_rate(control.get("rates", (1e-4, -5e-5, -5e-5)))
         return int(math.ceil(float(stop["eps_dev"]) / (rate * dt))) if rate > 0 else 0
+    if kind == "drained" and "axial_strain" in control:
+        return int(math.ceil(float(control["axial_strain"]) / (abs(float(control.get("axial_rate", 1e-4))) * dt)))
+    if kind == "cyclic_undrained":
+        return cyclic_steps(control, dt)
     return 0  # (a loading whose end the estimate cannot tell)
+
+
+# A cyclic test's half cycles before liquefaction span about this axial
+# strain at 100 kPa (the densest default sample's at CSR 0.2: 3e-4), and a
+# run needs about this many cycles when it liquefies early.
+CYCLIC_HALF_CYCLE_STRAIN = 3e-4
+CYCLIC_TYPICAL_CYCLES = 10
+
+
+def cyclic_steps(control: dict, dt: float) -> int:
+    """A rough estimate of a cyclic test's steps: its cycles at small strain
+    (up to max_cycles), then the large-strain cycles that reach the double
+    amplitude."""
+    rate = float(control.get("rate", 1e-5))
+    cycles = min(int(control.get("max_cycles", 50)), CYCLIC_TYPICAL_CYCLES)
+    double_amplitude = float((control.get("liquefaction") or {}).get("double_amplitude", 0.05))
+    strain = cycles * 2 * CYCLIC_HALF_CYCLE_STRAIN + 2 * double_amplitude
+    return int(math.ceil(strain / (rate * dt)))
 
 
 def prepare_steps(prep: dict, min_radius: float) -> int:

@@ -16,6 +16,9 @@ Runs, ``results/runs/{run}.h5``::
     UTC_n0.425             a strain path on a sample, at the config's rates and law
     UTC_n0.425_r2_x0.3     ... on replicate 2, the rates times 0.3
     UTC_n0.425_mindlin-noslip   ... with another tangential law
+    CTX_n0.425_csr0.1      a cyclic undrained triaxial test at CSR 0.1 (CPS: plane strain)
+    DTC_n0.425             a drained triaxial compression (DTC_n0.425_p200kPa: another
+                           lateral stress than the samples' mean stress)
 
 A study is a list of conditions (one value of its axis each); a condition
 holds replicate sets (k = 1..K, the base sample first), and a set holds one
@@ -31,6 +34,10 @@ import engine_config as ec
 
 STUDIES = ("rate", "replicates", "tangential", "preparation")
 DEFAULT_PROTOCOL = "arrested"
+# The loadings beyond the paper's strain paths, each a config section of its own.
+CYCLIC_PATHS = {"triaxial": "CTX", "plane_strain": "CPS"}
+DRAINED_PATH = "DTC"
+LOADING_PATHS = (*CYCLIC_PATHS.values(), DRAINED_PATH)
 
 
 # ------------------------------------------------------------------ names
@@ -67,6 +74,8 @@ class RunSpec:
     sample: SampleSpec
     rate_factor: float = 1.0
     law: str | None = None  # None: the config's
+    csr: float | None = None  # a cyclic test's
+    lateral_stress: float | None = None  # a drained test's, when not the samples' mean stress
 
     @property
     def name(self) -> str:
@@ -75,6 +84,10 @@ class RunSpec:
             name += f"_x{factor_label(self.rate_factor)}"
         if self.law is not None:
             name += f"_{law_tag(self.law)}"
+        if self.csr is not None:
+            name += f"_csr{factor_label(self.csr)}"
+        if self.lateral_stress is not None:
+            name += f"_p{factor_label(self.lateral_stress / 1e3)}kPa"
         return name
 
 
@@ -151,12 +164,36 @@ def base_runs(config: dict) -> list[RunSpec]:
     return [RunSpec(path, SampleSpec(float(p))) for path in config["strain_paths"] for p in config["porosities"]]
 
 
+def cyclic_runs(config: dict) -> list[RunSpec]:
+    """Every CSR on every replicate of every porosity of config `cyclic`."""
+    c = config.get("cyclic") or {}
+    path = CYCLIC_PATHS[c.get("path", "triaxial")]
+    return [RunSpec(path, SampleSpec(float(p), replicate=k), csr=float(csr))
+            for p in c.get("porosities", []) for k in range(1, int(c.get("replicates", 1)) + 1)
+            for csr in c.get("csr", [])]
+
+
+def drained_runs(config: dict) -> list[RunSpec]:
+    """Every replicate of every porosity of config `drained`."""
+    d = config.get("drained") or {}
+    lateral = d.get("lateral_stress")
+    lateral = None if lateral is None or float(lateral) == float(config["mean_stress"]) else float(lateral)
+    return [RunSpec(DRAINED_PATH, SampleSpec(float(p), replicate=k), lateral_stress=lateral)
+            for p in d.get("porosities", []) for k in range(1, int(d.get("replicates", 1)) + 1)]
+
+
+LOADING_RUNS = {"cyclic": cyclic_runs, "drained": drained_runs}
+
+
 def all_runs(config: dict, studies=STUDIES) -> dict[str, RunSpec]:
-    """name -> RunSpec of the base experiment and of the given studies."""
+    """name -> RunSpec of the base experiment, of the given studies, and of the
+    cyclic and drained tests."""
     out = {r.name: r for r in base_runs(config)}
     for name in studies:
         for c in conditions(config, name):
             out.update({r.name: r for r in c.runs()})
+    for runs in LOADING_RUNS.values():
+        out.update({r.name: r for r in runs(config)})
     return out
 
 
@@ -177,10 +214,30 @@ def prepare_json(config: dict, sample: SampleSpec) -> dict:
     return doc
 
 
+def loading_json(config: dict, run: RunSpec) -> dict:
+    """The engine's control, stop and output of a cyclic or drained run."""
+    if run.path in CYCLIC_PATHS.values():
+        c = config.get("cyclic") or {}
+        liquefaction = {"double_amplitude": 0.05, "p_ratio": 0.05, **(c.get("liquefaction") or {})}
+        path = next(k for k, v in CYCLIC_PATHS.items() if v == run.path)
+        control = {"type": "cyclic_undrained", "csr": run.csr, "rate": float(c.get("rate", 1e-5)), "path": path,
+                   "max_cycles": int(c.get("max_cycles", 30)), "liquefaction": {**liquefaction, "end": "all"}}
+        return {"control": control, "stop": {}, "output": {"every_steps": int(c.get("every_steps", 50))}}
+    d = config.get("drained") or {}
+    lateral = run.lateral_stress if run.lateral_stress is not None else float(config["mean_stress"])
+    control = {"type": "drained", "lateral_stress": lateral, "axial_rate": float(d.get("axial_rate", 1e-4)),
+               "axial_strain": float(d.get("axial_strain", 0.2))}
+    return {"control": control, "stop": {}, "output": {"every_steps": int(d.get("every_steps", 100))}}
+
+
 def run_json(config: dict, run: RunSpec) -> dict:
     """The base run JSON of the run's path, with the study's changes, and the
     run's identity in meta (the analysis reads it)."""
-    doc = ec.run_json(config, run.path, run.sample.porosity)
+    if run.path in LOADING_PATHS:
+        doc = ec.loading_run_json(config, run.path, run.sample.porosity, loading_json(config, run))
+        doc["meta"].update({"csr": run.csr} if run.csr is not None else {"lateral_stress": doc["control"]["lateral_stress"]})
+    else:
+        doc = ec.run_json(config, run.path, run.sample.porosity)
     control = doc["control"]
     if run.rate_factor != 1.0:
         control["rates"] = [r * run.rate_factor for r in control["rates"]]
@@ -190,6 +247,30 @@ def run_json(config: dict, run: RunSpec) -> dict:
                         "protocol": run.sample.protocol, "rate_factor": run.rate_factor,
                         "tangential": doc.get("contact", {}).get("tangential", "mindlin_deresiewicz")})
     return doc
+
+
+def loading_plan_json(config: dict, name: str, runs_dir: str) -> dict:
+    """What the analysis of the cyclic or drained tests reads: their settings and
+    run files (and, for the drained tests, the base undrained runs beside them)."""
+    runs = LOADING_RUNS[name](config)
+    plan = {"study": name, "settings": copy.deepcopy(config.get(name) or {}),
+            "runs": [f"{runs_dir}/{r.name}.h5" for r in runs]}
+    if name == "drained":
+        porosities = {ec.porosity_label(r.sample.porosity) for r in runs}
+        plan["undrained"] = [f"{runs_dir}/{r.name}.h5" for r in base_runs(config)
+                             if ec.porosity_label(r.sample.porosity) in porosities]
+    return plan
+
+
+def describe_run(config: dict, run: RunSpec) -> str:
+    """What a run does, for the job's message."""
+    if run.path in CYCLIC_PATHS.values():
+        c = config.get("cyclic") or {}
+        return f"cyclic undrained {c.get('path', 'triaxial')} at CSR {run.csr:g}, up to {c.get('max_cycles', 30)} cycles"
+    if run.path == DRAINED_PATH:
+        d = config.get("drained") or {}
+        return f"drained triaxial to axial strain {float(d.get('axial_strain', 0.2)):g}"
+    return f"along {run.path} to eps_dev={float(config['eps_dev_end']):g}"
 
 
 def plan_json(config: dict, name: str, runs_dir: str) -> dict:

@@ -1,0 +1,116 @@
+"""The studies and the cyclic and drained tests in the workflow: each target's
+dry run has the jobs its config asks for (counted here from the config, by
+hand), the studies reuse the base experiment's samples and runs (one file per
+job), and the JSON the workflow writes for a cyclic and a drained run is one
+the engine runs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import h5py
+import pytest
+
+from engine_samples import DEM, prepare_sample
+from test_workflow import ROOT, _copy_workflow, default_config, dry_counts, snakemake
+
+sys.path.insert(0, str(ROOT / "workflow" / "scripts"))
+import study_plan as sp  # noqa: E402  (workflow/scripts/study_plan.py)
+
+BASE = 6  # porosities
+SWEEP = 3  # the rate and preparation studies' extra porosities
+PATHS = 2
+
+
+@pytest.fixture(scope="module")
+def wf(tmp_path_factory):
+    """A pristine copy of the workflow, for dry runs."""
+    return _copy_workflow(tmp_path_factory.mktemp("wf"))
+
+
+@pytest.mark.parametrize("target, shear, prepare", [
+    # factors 3 x replicate sets 3 x (6 + 3) porosities x 2 paths; samples (6 + 3) x 3
+    ("study_rate", 3 * 3 * (BASE + SWEEP) * PATHS, (BASE + SWEEP) * 3),
+    # 3 sets x 6 x 2; samples 6 x 3
+    ("study_replicates", 3 * BASE * PATHS, BASE * 3),
+    # 2 laws on the base samples
+    ("study_tangential", 2 * BASE * PATHS, BASE),
+    # 2 protocols x (6 + 3) porosities
+    ("study_preparation", 2 * (BASE + SWEEP) * PATHS, 2 * (BASE + SWEEP)),
+    # 6 CSRs x 3 replicates x 2 porosities; their samples
+    ("cyclic", 6 * 3 * 2, 2 * 3),
+    # 3 replicates x 2 porosities, and the base UTC and UPS runs of those two
+    ("drained", 3 * 2 + 2 * PATHS, 2 * 3),
+])
+def test_each_target_has_the_jobs_of_its_config(wf, target, shear, prepare):
+    counts = dry_counts(wf, "--", target)
+    assert counts["shear"] == shear
+    assert counts["prepare"] == prepare
+
+
+def test_studies_share_the_base_experiments_jobs(wf):
+    # Rate: 162; the replicate study's sets 2 and 3 are the rate study's factor-1
+    # sets; tangential adds the other law's 12; preparation the converged 18;
+    # the cyclic tests 36; the drained 6 (their undrained runs are base runs).
+    together = dry_counts(wf, "--", "all", "studies")
+    assert together["shear"] == 162 + 12 + 18 + 36 + 6
+    assert together["prepare"] == (BASE + SWEEP) * 3 + (BASE + SWEEP)
+    out = snakemake(wf, "-n", "study_rate").stdout
+    assert "results/runs/UTC_n0.425.h5" in out and "UTC_n0.425_x1" not in out
+    assert "results/runs/UTC_n0.4165_r3_x0.1.h5" in out
+
+
+def test_no_studies_in_the_config_leaves_their_targets_empty(wf, tmp_path):
+    extra = tmp_path / "none.yaml"
+    extra.write_text("cyclic: {porosities: []}\ndrained: {porosities: []}\n")
+    counts = dry_counts(wf, "--configfile", str(extra), "--", "all")
+    assert counts["shear"] == BASE * PATHS
+    assert "loading_plan" not in counts
+
+
+def test_reserved_loading_names_are_not_strain_paths(wf, tmp_path):
+    extra = tmp_path / "ctx.yaml"
+    extra.write_text("strain_paths: {CTX: [1.0e-4, -5.0e-5, -5.0e-5]}\n")
+    proc = snakemake(wf, "-n", "--configfile", str(extra), check=False)
+    assert proc.returncode != 0
+    assert "strain_paths.CTX: 'CTX' names the cyclic and drained tests' runs" in proc.stdout + proc.stderr
+
+
+def test_cyclic_and_drained_run_jsons():
+    config = default_config()
+    cyc = sp.cyclic_runs(config)
+    assert [r.name for r in cyc][:2] == ["CTX_n0.425_csr0.04", "CTX_n0.425_csr0.06"]
+    assert "CTX_n0.405_r3_csr0.3" in {r.name for r in cyc}
+    doc = sp.run_json(config, cyc[0])
+    assert doc["control"] == {"type": "cyclic_undrained", "csr": 0.04, "rate": 1e-5, "path": "triaxial",
+                              "max_cycles": 30, "liquefaction": {"double_amplitude": 0.05, "p_ratio": 0.05,
+                                                                 "end": "all"}}
+    assert doc["stop"] == {} and doc["output"] == {"every_steps": 50} and "snapshots" not in doc
+    assert doc["meta"]["csr"] == 0.04 and doc["meta"]["path"] == "CTX" and doc["meta"]["replicate"] == 1
+    dr = sp.drained_runs(config)
+    assert [r.name for r in dr][:2] == ["DTC_n0.425", "DTC_n0.425_r2"]
+    d = sp.run_json(config, dr[0])
+    assert d["control"] == {"type": "drained", "lateral_stress": 1e5, "axial_rate": 1e-4, "axial_strain": 0.2}
+    config["drained"]["lateral_stress"] = 2e5
+    assert sp.drained_runs(config)[0].name == "DTC_n0.425_p200kPa"
+
+
+@pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
+def test_the_engine_runs_the_workflows_cyclic_and_drained_jsons(tmp_path):
+    sample = prepare_sample(tmp_path, [0.28e-3, 0.29e-3, 0.30e-3], [80, 160, 80], seed=3)
+    config = default_config()
+    config["cyclic"].update({"csr": [0.02], "max_cycles": 2, "rate": 1e-4, "every_steps": 5})
+    config["drained"]["axial_strain"] = 0.002
+    for run in (sp.cyclic_runs(config)[0], sp.drained_runs(config)[0]):
+        cfg = tmp_path / f"{run.name}.json"
+        cfg.write_text(json.dumps(sp.run_json(config, run)))
+        out = tmp_path / f"{run.name}.h5"
+        subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
+                       check=True, capture_output=True, timeout=300)
+        with h5py.File(out, "r") as f:
+            if run.path == "CTX":
+                assert f["series/reversals"][-1] == 4 and f["series/cycle"][-1] == 2
+            else:
+                assert f["series/strain"][-1, 0] == pytest.approx(0.002, rel=0.01)
