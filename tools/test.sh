@@ -20,6 +20,25 @@ if [ "$(id -u)" -eq 0 ]; then
 else
   echo "test: the SLURM check needs root (tools/slurm_check.sh); skipped"
 fi
-# The strain-rate study on the same samples (half the rate): reruns, onsets, report.
-bash tools/rate_study.sh 2 results/ci
-test -s results/ci/rate_div2/report.md
+# Every study, small (two conditions each, replicate sets of two), and the
+# cyclic and drained tests: each study's claims matrix must hold every claim
+# under every condition, each test its report, and the report over them all.
+snakemake -j2 --configfile config/ci.yaml --quiet -- studies
+/usr/bin/python3 - <<'EOF'
+import csv, glob, json
+claims = 10
+for plan in sorted(glob.glob("results/ci/studies/*/plan.json")):
+    d = plan.rsplit("/", 1)[0]
+    p = json.load(open(plan))
+    if "conditions" in p:
+        rows = list(csv.DictReader(open(f"{d}/claims_matrix.csv")))
+        want = claims * len(p["conditions"])
+        assert len(rows) == want and all(r["holds"] in ("true", "false", "") for r in rows), (d, len(rows), want)
+        print(f"{d}: {len(rows)} claim x condition cells")
+    else:
+        runs = list(csv.DictReader(open(f"{d}/runs.csv")))
+        assert len(runs) == len(p["runs"]), d
+        print(f"{d}: {len(runs)} runs analysed")
+text = open("results/ci/studies/report.md").read()
+assert "Which claims hold, under what" in text and "Cyclic resistance" in text and "Drained response" in text
+EOF
