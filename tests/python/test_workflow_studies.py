@@ -114,3 +114,22 @@ def test_the_engine_runs_the_workflows_cyclic_and_drained_jsons(tmp_path):
                 assert f["series/reversals"][-1] == 4 and f["series/cycle"][-1] == 2
             else:
                 assert f["series/strain"][-1, 0] == pytest.approx(0.002, rel=0.01)
+
+
+def test_a_named_loading_is_a_strain_path(wf, tmp_path):
+    # A drained path beside UTC and UPS: its runs, with the rate study's factors on its axial rate.
+    extra = tmp_path / "dtc.yaml"
+    extra.write_text("strain_paths: {DRN: {type: drained, lateral_stress: 1.0e+5, axial_rate: 2.0e-4}}\n")
+    counts = dry_counts(wf, "--configfile", str(extra), "--", "all")
+    assert counts["shear"] == BASE * (PATHS + 1)
+    config = default_config()
+    config["strain_paths"]["DRN"] = {"type": "drained", "lateral_stress": 1e5, "axial_rate": 2e-4}
+    doc = sp.run_json(config, sp.RunSpec("DRN", sp.SampleSpec(0.425), rate_factor=0.5))
+    assert doc["control"] == {"type": "drained", "lateral_stress": 1e5, "axial_rate": 1e-4}
+    assert doc["stop"] == {"eps_dev": config["eps_dev_end"]}
+    utc = sp.run_json(config, sp.RunSpec("UTC", sp.SampleSpec(0.425), rate_factor=0.5))
+    assert utc["control"]["rates"] == [5e-5, -2.5e-5, -2.5e-5]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("strain_paths: {DRN: {lateral_stress: 1.0e+5}}\n")
+    proc = snakemake(wf, "-n", "--configfile", str(bad), check=False)
+    assert proc.returncode != 0 and "strain_paths.DRN" in proc.stdout + proc.stderr

@@ -20,19 +20,28 @@ properties:
       description: a porosity is a fraction strictly between 0 and 1
 
   strain_paths:
-    description: strain paths, name -> principal strain rates (e1, e2, e3) in 1/s
+    description: >
+      strain paths, name -> principal strain rates (e1, e2, e3) in 1/s, or a
+      named loading {type: LOADING, its keys} passed verbatim as the run's
+      control (`dem models` lists the loadings; their keys: docs/config.md)
     type: object
     minProperties: 1
     propertyNames:
       pattern: "^[A-Za-z][A-Za-z0-9_-]*$"
       description: a strain path name starts with a letter and holds only letters, digits, '_' and '-'
     additionalProperties:
-      type: array
-      minItems: 3
-      maxItems: 3
-      items:
-        type: number
-      description: principal strain rates are exactly three numbers (e1, e2, e3), compression positive, 1/s
+      oneOf:
+        - type: array
+          minItems: 3
+          maxItems: 3
+          items:
+            type: number
+          description: principal strain rates are exactly three numbers (e1, e2, e3), compression positive, 1/s
+        - type: object
+          required: [type]
+          properties:
+            type: {type: string}
+          description: "a named loading, e.g. {type: drained, lateral_stress: 1.0e+5}"
 
   eps_dev_end:
     description: deviatoric strain at which every shear run stops

@@ -21,6 +21,8 @@ this module builds, per job, the JSON the engine reads (SPEC.md section 3):
 
       <engine block, verbatim>
       control = {type: strain_rate, rates: config.strain_paths[PATH]}
+                (a path given as a mapping {type: LOADING, ...}: that mapping,
+                verbatim, e.g. {type: drained, lateral_stress: 1.0e+5})
       stop    = {eps_dev: config.eps_dev_end}
       output  = config.output (verbatim)
       threads = config.threads
@@ -303,6 +305,31 @@ def prepare_json(config: dict, porosity: float) -> dict:
     return doc
 
 
+def path_control(value) -> dict:
+    """The engine's control of a strain path: three principal strain rates, or a
+    named loading ({type: ..., its keys}) passed verbatim."""
+    if isinstance(value, dict):
+        return copy.deepcopy(_plain(value))
+    return {"type": "strain_rate", "rates": [float(x) for x in value]}
+
+
+RATE_KEYS = ("rates", "rate", "axial_rate")
+"""The keys of a control that are strain rates (a rate factor scales them)."""
+
+
+def scale_rates(control: dict, factor: float) -> dict:
+    """A copy of a control with every strain rate times factor (nulls kept:
+    a mixed control's stress-controlled axes)."""
+    out = copy.deepcopy(control)
+    for key in RATE_KEYS:
+        value = out.get(key)
+        if isinstance(value, list):
+            out[key] = [None if v is None else float(v) * factor for v in value]
+        elif isinstance(value, (int, float)):
+            out[key] = float(value) * factor
+    return out
+
+
 def run_json(config: dict, path: str, porosity: float) -> dict:
     """The ``dem run`` config of strain path ``path`` on sample ``porosity``."""
     if path not in config["strain_paths"]:
@@ -311,10 +338,7 @@ def run_json(config: dict, path: str, porosity: float) -> dict:
     doc = copy.deepcopy(_plain(config.get("engine") or {}))
     doc.update(
         {
-            "control": {
-                "type": "strain_rate",
-                "rates": [float(x) for x in config["strain_paths"][path]],
-            },
+            "control": path_control(config["strain_paths"][path]),
             "stop": {"eps_dev": float(config["eps_dev_end"])},
             "output": copy.deepcopy(_plain(config["output"])),
             "threads": int(config["threads"]),

@@ -55,9 +55,14 @@ def run_steps(run: dict, min_radius: float) -> int:
     if "time" in stop:
         return int(math.ceil(float(stop["time"]) / dt))
     kind = control.get("type", "strain_rate")
-    if kind == "strain_rate" and "eps_dev" in stop:
-        rate = deviatoric_rate(control.get("rates", (1e-4, -5e-5, -5e-5)))
+    if kind in ("strain_rate", "mixed") and "eps_dev" in stop:
+        # (A mixed control's servoed axes count as still: a lower bound on the rate.)
+        rates = [0.0 if r is None else r for r in control.get("rates", (1e-4, -5e-5, -5e-5))]
+        rate = deviatoric_rate(rates)
         return int(math.ceil(float(stop["eps_dev"]) / (rate * dt))) if rate > 0 else 0
+    if kind == "drained" and "eps_dev" in stop and "axial_strain" not in control:
+        # eps_dev grows about as fast as the axial strain in a drained test.
+        return int(math.ceil(float(stop["eps_dev"]) / (abs(float(control.get("axial_rate", 1e-4))) * dt)))
     if kind == "drained" and "axial_strain" in control:
         return int(math.ceil(float(control["axial_strain"]) / (abs(float(control.get("axial_rate", 1e-4))) * dt)))
     if kind == "cyclic_undrained":

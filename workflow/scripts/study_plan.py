@@ -238,9 +238,8 @@ def run_json(config: dict, run: RunSpec) -> dict:
         doc["meta"].update({"csr": run.csr} if run.csr is not None else {"lateral_stress": doc["control"]["lateral_stress"]})
     else:
         doc = ec.run_json(config, run.path, run.sample.porosity)
-    control = doc["control"]
     if run.rate_factor != 1.0:
-        control["rates"] = [r * run.rate_factor for r in control["rates"]]
+        doc["control"] = ec.scale_rates(doc["control"], run.rate_factor)
     if run.law is not None:
         doc.setdefault("contact", {})["tangential"] = run.law
     doc["meta"].update({"sample": run.sample.name, "replicate": run.sample.replicate,
