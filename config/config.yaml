@@ -74,6 +74,7 @@ prepare:
 # Snapshots (particles and contacts, for ParaView and the force-chain pictures)
 # at these deviatoric strains.
 shear:
+  measure: [fabric]           # extra series columns (dem models lists the measurements)
   snapshots:
     at_eps_dev: [0.0, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.04, 0.06, 0.08, 0.10, 0.15, 0.20, 0.25, 0.30]
 

@@ -7,6 +7,7 @@
 
 #include "quicksand/contact/registry.hpp"
 #include "quicksand/control/registry.hpp"
+#include "quicksand/measure/registry.hpp"
 
 namespace qs {
 
@@ -25,15 +26,19 @@ struct Kind {
   const char* key;    // the config key that names one
   const char* title;
   std::vector<Entry> entries;
+  bool has_default = true;
 };
 
 std::vector<Kind> kinds() {
   std::vector<Entry> loadings;
   for (const auto& [name, description] : LoadingSpec::registered()) loadings.push_back({name, description});
+  std::vector<Entry> measurements;
+  for (const auto& [name, description] : registered_measurements()) measurements.push_back({name, description});
   return {{"contact.normal", "normal laws", entries(NormalLaws{})},
           {"contact.damping", "damping laws", entries(DampingLaws{})},
           {"contact.tangential", "tangential laws", entries(TangentialLaws{})},
-          {"control.type", "loadings", loadings}};
+          {"control.type", "loadings", loadings},
+          {"measure", "measurements", measurements, false}};
 }
 
 }  // namespace
@@ -50,7 +55,7 @@ int models_command(bool json) {
     return 0;
   }
   for (const Kind& k : kinds()) {
-    std::printf("%s (%s; the first is the default):\n", k.title, k.key);
+    std::printf("%s (%s%s):\n", k.title, k.key, k.has_default ? "; the first is the default" : ", any of them");
     for (const Entry& e : k.entries) std::printf("  %-20s %s\n", e.name.c_str(), e.description.c_str());
   }
   return 0;

@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "quicksand/control/registry.hpp"
+#include "quicksand/measure/registry.hpp"
 #include "quicksand/io/atomic_file.hpp"
 #include "quicksand/io/sample.hpp"
 #include "quicksand/io/series.hpp"
@@ -196,8 +197,22 @@ int run_command(const RunOptions& opt) {
     rp.h_reference = sys.cell.h();
     rp.sample_digest = state_digest(sys);
     control = cfg.control.make(LoadingStart{sys, rp.h_reference, 0});
-    series.set_extra_columns(control->series_names());
   }
+  // The series' columns beyond the standard ones: the loading's, then the
+  // measurements the config asks for.
+  std::vector<std::unique_ptr<Measurement>> measurements;
+  std::vector<std::string> extra_names = control->series_names();
+  for (const std::string& name : cfg.measure) {
+    measurements.push_back(make_measurement(name));
+    for (const std::string& column : measurements.back()->columns()) extra_names.push_back(column);
+  }
+  if (!resuming) series.set_extra_columns(extra_names);
+  const auto extra_values = [&]() {
+    std::vector<double> v = control->series_values();
+    for (const auto& m : measurements)
+      for (double x : m->values(sys)) v.push_back(x);
+    return v;
+  };
 
   OutputSchedule schedule(cfg.output);
   if (resuming)
@@ -205,7 +220,7 @@ int run_command(const RunOptions& opt) {
   else {
     const Observables first = observe(sys, rp.h_reference);
     check_sane(first, sys, cfg.guards);
-    series.append(first, control->series_values());
+    series.append(first, extra_values());
   }
   const std::vector<double>& snapshot_at = cfg.snapshots.at_eps_dev;
   auto take_due_snapshots = [&](double eps_dev) {
@@ -269,7 +284,7 @@ int run_command(const RunOptions& opt) {
     if (recorded_last) {
       const Observables o = observe(sys, rp.h_reference);
       check_sane(o, sys, cfg.guards);
-      series.append(o, control->series_values());
+      series.append(o, extra_values());
       if (control->keeps_volume() && std::abs(sys.cell.volume() / v0 - 1.0) > 1e-10)
         throw Error("run: cell volume drifted by " + std::to_string(sys.cell.volume() / v0 - 1.0) +
                     " under a constant-volume control at step " + std::to_string(sys.step));
@@ -296,7 +311,7 @@ int run_command(const RunOptions& opt) {
   if (!recorded_last) {
     const Observables o = observe(sys, rp.h_reference);
     check_sane(o, sys, cfg.guards);
-    series.append(o, control->series_values());
+    series.append(o, extra_values());
   }
   progress.finish();
   try {

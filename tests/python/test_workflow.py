@@ -264,8 +264,9 @@ def test_invalid_configfile_fails(wf, tmp_path):
 def test_run_json_has_exactly_the_spec_keys():
     config = default_config()
     doc = ec.run_json(config, "UTC", 0.425)
-    # the spec's keys, plus the snapshots the default config's shear block asks for
-    assert set(doc) == ENGINE_KEYS | {"control", "stop", "output", "threads", "meta", "snapshots"}
+    # the spec's keys, plus the snapshots and measurements the default config's shear block asks for
+    assert set(doc) == ENGINE_KEYS | {"control", "stop", "output", "threads", "meta", "snapshots", "measure"}
+    assert doc["measure"] == ["fabric"]
     assert doc["snapshots"]["at_eps_dev"][0] == 0.0 and doc["snapshots"]["at_eps_dev"][-1] == 0.30
     assert doc["control"] == {"type": "strain_rate", "rates": [1.0e-4, -5.0e-5, -5.0e-5]}
     assert doc["stop"] == {"eps_dev": 0.30}

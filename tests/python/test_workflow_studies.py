@@ -103,6 +103,7 @@ def test_the_engine_runs_the_workflows_cyclic_and_drained_jsons(tmp_path):
     config = default_config()
     config["cyclic"].update({"csr": [0.02], "max_cycles": 2, "rate": 1e-4, "every_steps": 5})
     config["drained"]["axial_strain"] = 0.002
+    config["shear"]["measure"] = ["fabric"]
     for run in (sp.cyclic_runs(config)[0], sp.drained_runs(config)[0]):
         cfg = tmp_path / f"{run.name}.json"
         cfg.write_text(json.dumps(sp.run_json(config, run)))
@@ -110,6 +111,9 @@ def test_the_engine_runs_the_workflows_cyclic_and_drained_jsons(tmp_path):
         subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
                        check=True, capture_output=True, timeout=300)
         with h5py.File(out, "r") as f:
+            assert 0.0 <= f["series/fabric_anisotropy"][-1] < 7.5
+            assert f["series/fabric_11"][0] + f["series/fabric_22"][0] + f["series/fabric_33"][0] == \
+                pytest.approx(1.0)
             if run.path == "CTX":
                 assert f["series/reversals"][-1] == 4 and f["series/cycle"][-1] == 2
             else:

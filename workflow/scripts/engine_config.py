@@ -194,6 +194,20 @@ def _where(path: Iterable[Any]) -> str:
     return out or "(top level)"
 
 
+def _closest(err):
+    """For a value that matches none of a oneOf's choices, the error of the
+    choice of its own kind (an array's against the array choice), which says
+    what is wrong with it."""
+    import jsonschema
+
+    if err.validator not in ("oneOf", "anyOf") or not err.context:
+        return err
+    kind = {list: "array", dict: "object"}.get(type(err.instance))
+    branches = [i for i, choice in enumerate(err.validator_value) if choice.get("type") == kind]
+    same_kind = [e for e in err.context if e.relative_schema_path and e.relative_schema_path[0] in branches]
+    return _closest(jsonschema.exceptions.best_match(same_kind or err.context))
+
+
 def schema_errors(config: dict, schema: dict | None = None) -> list[str]:
     """One readable line per schema violation: 'key.path: problem (hint)'."""
     import jsonschema
@@ -203,6 +217,7 @@ def schema_errors(config: dict, schema: dict | None = None) -> list[str]:
     validator = validator_cls(schema)
     lines = []
     for err in sorted(validator.iter_errors(_plain(config)), key=lambda e: list(map(str, e.absolute_path))):
+        err = _closest(err)
         hint = err.schema.get("description") if isinstance(err.schema, dict) else None
         msg = err.message
         if err.validator == "additionalProperties" and err.validator_value is False:

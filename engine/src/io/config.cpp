@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "quicksand/io/json_reader.hpp"
+#include "quicksand/measure/registry.hpp"
 #include "quicksand/timestep.hpp"
 
 namespace qs {
@@ -136,6 +137,21 @@ RunConfig read_run_config_json(const json& j) {
     if (!std::is_sorted(c.snapshots.at_eps_dev.begin(), c.snapshots.at_eps_dev.end()))
       k.fail("at_eps_dev", "must be in ascending order");
     k.finish();
+  }
+  if (r.has("measure")) {
+    const json m = r.raw("measure");
+    std::string names;
+    for (const auto& [name, description] : registered_measurements())
+      names += std::string(names.empty() ? "" : ", ") + name;
+    if (!m.is_array()) r.fail("measure", "must be an array of measurement names (" + names + ")");
+    for (const json& v : m) {
+      if (!v.is_string() || !make_measurement(v.get<std::string>()))
+        r.fail("measure", "holds " + (v.is_string() ? "\"" + v.get<std::string>() + "\"" : v.dump()) +
+                              ", not one of " + names);
+      if (std::find(c.measure.begin(), c.measure.end(), v.get<std::string>()) != c.measure.end())
+        r.fail("measure", "names \"" + v.get<std::string>() + "\" twice");
+      c.measure.push_back(v.get<std::string>());
+    }
   }
   c.meta = r.raw("meta");
   if (!c.meta.is_null() && !c.meta.is_object()) r.fail("meta", "must be an object");

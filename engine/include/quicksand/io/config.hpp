@@ -80,6 +80,7 @@ struct RunConfig {
   CheckpointSettings checkpoint;
   GuardSettings guards;
   SnapshotSettings snapshots;
+  std::vector<std::string> measure;  // measurements added to the series (measure/registry.hpp)
   nlohmann::json meta = nlohmann::json::object();
   std::string text;  // the config as given, stored in outputs
 };
