@@ -38,7 +38,7 @@ threads: 1
 # porosity (a hash, so adding a porosity leaves the others' seeds unchanged).
 seed: 1
 
-# Passed verbatim into every engine JSON (prepare and run). SPEC.md section 3.
+# Passed verbatim into every engine JSON (prepare and run); keys: docs/config.md.
 engine:
   material:
     youngs_modulus: 7.0e+10     # Pa
@@ -139,7 +139,7 @@ report:
 # How the engine binary build/bin/dem is built.
 build:
   cmake_args: "-DCMAKE_BUILD_TYPE=Release"
-  target: ""                    # "" = everything (as SPEC.md's build command)
+  target: ""                    # "" = everything (cmake --build build)
   threads: 2                    # parallel compile jobs
   # true: rebuilding the engine makes all samples and runs out of date.
   # false: keep existing samples/runs after a rebuild (delete files to redo them).

@@ -1,7 +1,7 @@
 """Atomic output: write to a temporary sibling, rename on success.
 
 A killed or failing step then leaves either the previous file or nothing, never
-a truncated file that looks complete (SPEC section 4, "Safe").
+a truncated file that looks complete.
 """
 
 import contextlib

@@ -1,4 +1,4 @@
-"""Read quicksand run files (HDF5, SPEC section 3) into tidy DataFrames.
+"""Read quicksand run files (HDF5, docs/file_formats.md) into tidy DataFrames.
 
 A run file holds ``/series/NAME`` datasets of equal length (one entry per
 output), root attributes ``config`` (JSON), ``engine_version``, ``threads``,
@@ -32,7 +32,7 @@ REQUIRED_SERIES = ("step", "time", "strain", "stress", "p", "q", "eps_dev",
 
 OPTIONAL_SERIES = ("eps_vol", "porosity", "contacts", "sliding", "Z_mech",
                    "RF_mech", "kinetic_energy", "unbalanced_force", "inertial_number")
-"""The rest of the SPEC's series; read when present (the engine writes them all)."""
+"""The rest of a run file's standard series; read when present (the engine writes them all)."""
 
 STRAIN_COLUMNS = ("e1", "e2", "e3")
 STRESS_COLUMNS = {"s11": (0, 0), "s22": (1, 1), "s33": (2, 2),
@@ -45,7 +45,7 @@ PAPER_PATHS = ("UTC", "UPS")
 """The paper's strain paths, in the paper's order; other paths sort after them."""
 
 KNOWN_PATH_RATES = {"UTC": (1.0, -0.5, -0.5), "UPS": (1.0, 0.0, -1.0)}
-"""Principal strain-rate ratios of the paper's two undrained paths (SPEC section 1)."""
+"""Principal strain-rate ratios of the paper's two undrained paths (constant volume)."""
 
 
 @dataclasses.dataclass

@@ -1,4 +1,4 @@
-"""Synthetic run files with known answers, written exactly in the SPEC section 3 layout.
+"""Synthetic run files with known answers, written exactly in the engine's layout (docs/file_formats.md).
 
 ``paper_like_curves(path, n)`` gives, for the paper's six porosities and two
 paths, q/p'/RF curves that satisfy every claim of Gong (2015) by
@@ -93,7 +93,7 @@ def principal_stress(path, p, q):
 
 def write_run(file, eps, q, p, RF, f=F_SLIDING, *, path="UTC", porosity=0.425,
               meta=True, config=None, drop=(), attrs=None):
-    """Write a run file in the SPEC layout. Z is derived from RF and f (paper eq. 2)."""
+    """Write a run file in the engine's layout. Z is derived from RF and f (paper eq. 2)."""
     eps = np.asarray(eps, float)
     n = eps.size
     f = np.broadcast_to(np.asarray(f, float), (n,)).copy()

@@ -1,4 +1,4 @@
-"""Reading run files (SPEC section 3) and their metadata; clean errors for bad files."""
+"""Reading run files (docs/file_formats.md) and their metadata; clean errors for bad files."""
 
 import json
 

@@ -4,7 +4,7 @@
 Importable functions (used by the Snakefile and the tests) and a thin CLI.
 
 From the workflow config (config/config.yaml, see workflow/schemas/config.schema.yaml)
-this module builds, per job, the JSON the engine reads (SPEC.md section 3):
+this module builds, per job, the JSON the engine reads (docs/config.md):
 
 * prepare JSON (``dem prepare``), one per porosity::
 
