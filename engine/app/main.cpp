@@ -21,7 +21,7 @@ const char* kUsage =
     "  dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume | --resume-if-matching] [--quiet]\n"
     "  dem info FILE.h5\n"
     "  dem models [--json]\n"
-    "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW]\n"
+    "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW] [--workload]\n"
     "  dem --version\n"
     "Run 'dem COMMAND --help' for details. Config keys: docs/config.md.\n";
 
@@ -53,7 +53,7 @@ const char* kModelsHelp =
     "  each with its source; --json for programs.\n";
 
 const char* kBenchHelp =
-    "dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW]\n"
+    "dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW] [--workload]\n"
     "  Measures ns per particle-step of constant-volume UTC (Hertz +\n"
     "  Mindlin-Deresiewicz, friction 0.5). Without --sample it first builds a\n"
     "  dense 3600-sphere sample of the paper's size distribution at 100 kPa.\n"
@@ -67,7 +67,13 @@ const char* kBenchHelp =
     "  force region, and each thread's kick-drift, pairs, barrier wait, and\n"
     "  shared particles' sums with the closing kick. On two or more threads,\n"
     "  core_to_core_ns is how far apart threads 0 and 1 ran (the one-way time\n"
-    "  of a cache line between them, measured after the timed steps).\n";
+    "  of a cache line between them, measured after the timed steps).\n"
+    "  --workload then times the real jobs as the workflow runs them: a shear\n"
+    "  run of the sample to eps_dev 0.02 with the default outputs, snapshots,\n"
+    "  fabric and checkpoints (dem run's code; its wall time split into\n"
+    "  stepping, rows, snapshots, checkpoints, final write), and one\n"
+    "  preparation trial of the sample's sizes (dem prepare's code),\n"
+    "  each in ns per particle-step beside the synthetic figure.\n";
 
 struct Args {
   std::vector<std::string> positional;
@@ -75,7 +81,7 @@ struct Args {
   std::optional<int> threads;
   std::int64_t steps = 2000;
   int replicate = 1;
-  bool resume = false, resume_if_matching = false, quiet = false, help = false, json = false;
+  bool resume = false, resume_if_matching = false, quiet = false, help = false, json = false, workload = false;
 };
 
 int parse_int(const std::string& flag, const std::string& v, long long lo, long long hi) {
@@ -105,6 +111,7 @@ Args parse(int argc, char** argv, int first) {
     else if (s == "--resume-if-matching") a.resume_if_matching = true;
     else if (s == "--quiet" || s == "-q") a.quiet = true;
     else if (s == "--json") a.json = true;
+    else if (s == "--workload") a.workload = true;
     else if (!s.empty() && s[0] == '-') throw qs::Error("unknown option " + s);
     else a.positional.push_back(s);
   }
@@ -160,6 +167,7 @@ int dispatch(int argc, char** argv) {
     o.threads = a.threads;
     o.replicate = a.replicate;
     o.tangential = a.tangential;
+    o.workload = a.workload;
     return qs::bench_command(o);
   }
   throw qs::Error("unknown command '" + cmd + "' (prepare, run, info, models, bench)");

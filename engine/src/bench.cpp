@@ -14,6 +14,7 @@
 #include "quicksand/measure/coordination.hpp"
 #include "quicksand/prepare.hpp"
 #include "quicksand/replicate.hpp"
+#include "quicksand/workload_bench.hpp"
 
 namespace qs {
 
@@ -98,6 +99,7 @@ int bench_command(const BenchOptions& o) {
   // (After the timed steps, so as not to disturb them.)
   const double ns = core_to_core_ns();
   if (std::isfinite(ns)) std::printf("core_to_core_ns %.0f\n", ns);  // (NaN: a team of one thread)
+  if (o.workload) workload_bench(o, base);
   return 0;
 }
 

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -139,6 +140,11 @@ void install_stop_signals() {
 bool stop_requested() { return g_signal.load() != 0; }
 
 int run_command(const RunOptions& opt) {
+  const auto started = std::chrono::steady_clock::now();
+  RunTimes times;
+  const auto since = [](std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   const RunConfig cfg = read_run_config(opt.config_path);
   const int threads = opt.threads.value_or(cfg.engine.threads);
   omp_set_num_threads(threads);
@@ -224,8 +230,12 @@ int run_command(const RunOptions& opt) {
   }
   const std::vector<double>& snapshot_at = cfg.snapshots.at_eps_dev;
   auto take_due_snapshots = [&](double eps_dev) {
-    while (snapshots.size() < snapshot_at.size() && eps_dev >= snapshot_at[snapshots.size()])
+    while (snapshots.size() < snapshot_at.size() && eps_dev >= snapshot_at[snapshots.size()]) {
+      const auto t0 = std::chrono::steady_clock::now();
       snapshots.push_back(take_snapshot(sys, eps_dev, coordination(sys).RF));
+      times.snapshots_seconds += since(t0);
+      ++times.snapshots;
+    }
   };
   auto current_eps_dev = [&]() { return deviatoric_strain(log_strain(sys.cell.h(), rp.h_reference)); };
   double eps_dev = current_eps_dev();
@@ -235,10 +245,14 @@ int run_command(const RunOptions& opt) {
   Progress progress(opt.quiet, std::filesystem::path(opt.output_path).stem().string());
   double last_checkpoint = progress.elapsed_seconds();
   auto save_checkpoint = [&]() {
+    const auto t0 = std::chrono::steady_clock::now();
     rp.next_output = schedule.next();
     write_run_like(checkpoint, sys, series, snapshots, cfg, threads, rp.wall_seconds + progress.elapsed_seconds(),
                    &rp, *control);
+    times.checkpoints_seconds += since(t0);
+    ++times.checkpoints;
   };
+  if (opt.times) sys.stepper().phases.reset(static_cast<std::size_t>(threads));
 
   const StopSettings& stop = cfg.stop;
   // Whether the strain after the coming step reaches a threshold. A loading
@@ -277,11 +291,16 @@ int run_command(const RunOptions& opt) {
     }
     const bool checkpoint_after = cfg.checkpoint.every_seconds > 0 &&
                                   progress.elapsed_seconds() - last_checkpoint >= cfg.checkpoint.every_seconds;
+    const auto step_started = std::chrono::steady_clock::now();
     sys.advance(*control, measured_after(checkpoint_after));
+    times.stepping += since(step_started);
+    ++times.steps;
     eps_dev = current_eps_dev();
     take_due_snapshots(eps_dev);
     recorded_last = schedule.due(sys.step, eps_dev) || control->marks_state();
     if (recorded_last) {
+      const auto row_started = std::chrono::steady_clock::now();
+      ++times.rows;
       const Observables o = observe(sys, rp.h_reference);
       check_sane(o, sys, cfg.guards);
       series.append(o, extra_values());
@@ -292,6 +311,7 @@ int run_command(const RunOptions& opt) {
       if (stop.eps_dev && *stop.eps_dev > 0) fraction = eps_dev / *stop.eps_dev;
       else if (stop.steps && *stop.steps > 0) fraction = static_cast<double>(sys.step) / static_cast<double>(*stop.steps);
       progress.update(sys.step, eps_dev, o.p, o.q, o.coord.RF, fraction);
+      times.rows_seconds += since(row_started);
     }
     if (checkpoint_after) {
       // A periodic checkpoint that cannot be written (a full disk) keeps the
@@ -314,6 +334,7 @@ int run_command(const RunOptions& opt) {
     series.append(o, extra_values());
   }
   progress.finish();
+  const auto write_started = std::chrono::steady_clock::now();
   try {
     write_run_like(opt.output_path, sys, series, snapshots, cfg, threads, rp.wall_seconds + progress.elapsed_seconds(),
                    nullptr, *control);
@@ -323,6 +344,13 @@ int run_command(const RunOptions& opt) {
                 " is kept: free space and continue with --resume");
   }
   std::remove(checkpoint.c_str());
+  if (opt.times) {
+    times.final_write = since(write_started);
+    times.total = since(started);
+    times.particles = sys.particles.size();
+    times.phases = sys.stepper().phases;
+    *opt.times = times;
+  }
   return 0;
 }
 

@@ -11,6 +11,7 @@ struct BenchOptions {
   std::optional<int> threads;
   int replicate = 1;  // tile the sample k x k x k
   std::string tangential;  // empty: the engine default (Mindlin-Deresiewicz)
+  bool workload = false;   // also time the real job types (quicksand/workload_bench.hpp)
 };
 
 int bench_command(const BenchOptions& options);

@@ -25,6 +25,10 @@ struct StepPhases {
   double force_region = 0.0;       // the second region, with its fork and join
   std::vector<Thread> thread;      // per thread of the last team
 
+  // When set (by `dem bench --workload`, before the job), every stepper
+  // made afterwards times its steps from the start, for a team this large.
+  static inline std::size_t time_new_steppers = 0;
+
   // Zero, sized for a team of `threads`.
   void reset(std::size_t threads) {
     *this = StepPhases{};

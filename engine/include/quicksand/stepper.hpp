@@ -39,6 +39,10 @@ class Stepper {
   // phases.reset(threads), nothing before.
   StepPhases phases;
 
+  Stepper() {
+    if (StepPhases::time_new_steppers) phases.reset(StepPhases::time_new_steppers);
+  }
+
   // One velocity-Verlet step of s: the drift with the cell of the step's
   // start, then the control sets the cell of its end (it reads the cell and
   // the last forces, never positions), then the forces and the closing half
