@@ -147,7 +147,7 @@ def replicate_bands(result, key="RF", ylabel="RF (-)", stem="replicates_rf_bands
         by_key.setdefault((r.path, r.porosity), []).append(r.file)
     for ax, n in zip(axes.flat, porosities):
         for k, path in enumerate(paths):
-            files = by_key.get((path, n), [])
+            files = list(dict.fromkeys(by_key.get((path, n), [])))  # (a run in several conditions once)
             if not files:
                 continue
             data = [read_run(f).data for f in files]

@@ -137,11 +137,13 @@ def conditions(config: dict, name: str) -> list[Condition]:
                                 lambda path, p, r, f=f: RunSpec(path, SampleSpec(p, replicate=r), float(f))))
                 for f in s.get("factors", [])]
     if name == "replicates":
+        # Each set on its own (how far one sample set is from another), then
+        # all of them together: a claim holds when it holds in k of K sets.
         porosities, k = study_porosities(config, name), int(s.get("count", 0))
-        return [Condition(name, f"r{r}", f"replicate set {r}", r,
-                          {r: [RunSpec(path, SampleSpec(p, replicate=r)) for path in config["strain_paths"]
-                               for p in porosities]})
-                for r in range(1, k + 1)]
+        sets = {r: [RunSpec(path, SampleSpec(p, replicate=r)) for path in config["strain_paths"] for p in porosities]
+                for r in range(1, k + 1)}
+        each = [Condition(name, f"r{r}", f"replicate set {r}", r, {r: sets[r]}) for r in sets]
+        return each + ([Condition(name, "all", f"all {k} replicate sets", 0, sets)] if k > 1 else [])
     if name == "tangential":
         porosities, k = study_porosities(config, name), int(s.get("replicates", 1))
         default = (config.get("engine") or {}).get("contact", {}).get("tangential", "mindlin_deresiewicz")
