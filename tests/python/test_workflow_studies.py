@@ -137,3 +137,11 @@ def test_a_named_loading_is_a_strain_path(wf, tmp_path):
     bad.write_text("strain_paths: {DRN: {lateral_stress: 1.0e+5}}\n")
     proc = snakemake(wf, "-n", "--configfile", str(bad), check=False)
     assert proc.returncode != 0 and "strain_paths.DRN" in proc.stdout + proc.stderr
+
+
+def test_the_replicate_study_pools_its_sets():
+    conds = sp.conditions(default_config(), "replicates")
+    assert [c.key for c in conds] == ["r1", "r2", "r3", "all"]
+    pooled = conds[-1]
+    assert sorted(pooled.sets) == [1, 2, 3]
+    assert pooled.sets[2] == conds[1].sets[2]  # the same runs, not new ones
