@@ -1,7 +1,9 @@
-"""Soak test of the whole DAG: a small workflow (real engine, real analysis)
-whose snakemake is killed with SIGKILL, its jobs with it, at 10 random
-moments and started again each time ends with the same samples, run files
-and onset table as an uninterrupted one (wall-clock fields aside)."""
+"""Soak test of the whole DAG: a small workflow and a small study (real
+engine, real analysis: the base runs and the rate study at two rates on two
+replicate sets) whose snakemake is killed with SIGKILL, its jobs with it, at
+10 random moments and started again each time ends with the same samples,
+run files, onset table and claims matrix as an uninterrupted one
+(wall-clock fields aside)."""
 from __future__ import annotations
 
 import os
@@ -20,6 +22,7 @@ ROOT = Path(__file__).resolve().parents[2]
 DEM = ROOT / "build" / "bin" / "dem"
 SNAKEMAKE = ["/usr/bin/snakemake"] if shutil.which("/usr/bin/snakemake") else ["snakemake"]
 KILLS = 10
+TARGETS = ("runs", "results/onsets.csv", "study_rate")
 
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
@@ -34,6 +37,8 @@ def small_config() -> dict:
         "shear": {"snapshots": {"at_eps_dev": [0.0, 0.01]}, "checkpoint": {"every_seconds": 0.05}},
         "results": "results",
         "report": {"claims": "paper/claims.yaml", "md": "results/report.md", "html": "results/report.html"},
+        "studies": {"sweep": [], "rate": {"factors": [1, 0.5], "replicates": 2}},
+        "cyclic": {"porosities": []}, "drained": {"porosities": []},
     })
     return config
 
@@ -56,9 +61,9 @@ def start(workdir: Path) -> subprocess.Popen:
     """What a user does after a crash (README): unlock, then run again,
     redoing what the killed run left incomplete."""
     env = {k: v for k, v in os.environ.items() if not k.startswith("SNAKEMAKE")}
-    subprocess.run([*SNAKEMAKE, "--unlock", "runs", "results/onsets.csv"], cwd=workdir, env=env, check=True,
+    subprocess.run([*SNAKEMAKE, "--unlock", *TARGETS], cwd=workdir, env=env, check=True,
                    capture_output=True, timeout=120)
-    return subprocess.Popen([*SNAKEMAKE, "-j2", "--rerun-incomplete", "runs", "results/onsets.csv"], cwd=workdir,
+    return subprocess.Popen([*SNAKEMAKE, "-j2", "--rerun-incomplete", *TARGETS], cwd=workdir,
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
 
@@ -74,14 +79,15 @@ def test_ten_kills_of_the_whole_dag_end_with_the_same_files(tmp_path):
     started = time.time()
     finish(reference)
     seconds = time.time() - started
-    assert len(list((reference / "results" / "runs").glob("*.h5"))) == 4
+    assert len(list((reference / "results" / "runs").glob("*.h5"))) == 2 * 2 * 2 * 2  # factors x sets x porosities x paths
 
     killed = workflow_copy(tmp_path / "killed")
     rng = random.Random(10)
     killed_running = 0
     for _ in range(KILLS):
         proc = start(killed)
-        time.sleep(rng.uniform(0.1, 0.5) * seconds)
+        # (Ten kills within about the uninterrupted run's time: each lands while work remains.)
+        time.sleep(rng.uniform(0.04, 0.12) * seconds)
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)  # snakemake and every job it started
             killed_running += 1
@@ -89,5 +95,7 @@ def test_ten_kills_of_the_whole_dag_end_with_the_same_files(tmp_path):
     assert killed_running == KILLS, "every kill must land while the DAG runs"
     finish(killed)
     assert differences(reference / "results", killed / "results") == []
+    matrix = Path("results") / "studies" / "rate" / "claims_matrix.csv"
+    assert (killed / matrix).read_text() == (reference / matrix).read_text()
     leftovers = [p.name for p in (killed / "results").rglob("*") if ".tmp." in p.name]
     assert leftovers == []
