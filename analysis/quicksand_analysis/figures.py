@@ -15,7 +15,9 @@ File stems (``figure_plan``), each written as ``STEM.png`` and ``STEM.pdf``:
 ====================================  =========================================
 
 Figures of a paper path are made only when runs of that path exist; fig7 is
-always made. ``figures.json`` (written last) lists what was made. Stresses
+always made. A stress figure whose dense samples reach many times the
+initial p' gets a second panel at the scale of the initial p' (the loose
+samples' paths). ``figures.json`` (written last) lists what was made. Stresses
 are plotted in kPa; curves are the raw series (no smoothing); colours are by
 porosity and consistent across all figures.
 """
@@ -119,20 +121,56 @@ def _rf_line(ax):
     ax.axhline(1.0, color="0.25", linewidth=1.0, linestyle=(0, (4, 2)), zorder=1)
 
 
+ZOOM_STRESS = 2.0
+"""The zoom panel of a stress figure spans this many times the initial p'."""
+ZOOM_WHEN = 4.0
+"""... and is drawn when the stresses reach this many times its span."""
+
+
+def _zoom_span(kind, runs):
+    """The stress span (kPa) of a zoom panel on the loose samples' paths, or None
+    when every curve reads well at full scale."""
+    if kind == "redundancy_factor" or not runs:
+        return None
+    p0 = float(np.median([r.data["p"].iloc[0] for r in runs])) * KPA
+    top = max(float(r.data["q"].max()) * KPA for r in runs)
+    span = ZOOM_STRESS * p0
+    return span if p0 > 0 and top > ZOOM_WHEN * span else None
+
+
 def _plot_path(spec, runs, colors):
-    fig, ax = plt.subplots(figsize=FIGSIZE, constrained_layout=True)
     title, xlabel, ylabel = KINDS[spec.kind]
-    for run in sorted((r for r in runs if r.meta.path == spec.path),
-                      key=lambda r: -r.meta.porosity):
-        x, y = _curve(run, spec.kind)
-        ax.plot(x, y, color=colors[run.meta.porosity], label=porosity_label(run.meta.porosity))
-    if spec.kind == "redundancy_factor":
-        _rf_line(ax)
+    mine = sorted((r for r in runs if r.meta.path == spec.path), key=lambda r: -r.meta.porosity)
+    span = _zoom_span(spec.kind, mine)
+    if span is None:
+        fig, ax = plt.subplots(figsize=FIGSIZE, constrained_layout=True)
+        axes = [ax]
     else:
-        ax.set_ylim(bottom=0)
-    ax.set_xlim(left=0)
-    ax.set(title=title.format(path=spec.path), xlabel=xlabel, ylabel=ylabel)
-    ax.legend(title="porosity", loc="best")
+        # The dense samples reach MPa; the loose ones' paths, tens of kPa,
+        # get a panel of their own at the scale of the initial p'.
+        fig, axes = plt.subplots(1, 2, figsize=(2 * FIGSIZE[0], FIGSIZE[1]), constrained_layout=True)
+    for ax in axes:
+        for run in mine:
+            x, y = _curve(run, spec.kind)
+            ax.plot(x, y, color=colors[run.meta.porosity], label=porosity_label(run.meta.porosity))
+        if spec.kind == "redundancy_factor":
+            _rf_line(ax)
+        else:
+            ax.set_ylim(bottom=0)
+        ax.set_xlim(left=0)
+        ax.set(title=title.format(path=spec.path), xlabel=xlabel, ylabel=ylabel)
+    axes[0].legend(title="porosity", loc="best")
+    if span is not None:
+        zoom = axes[1]
+        zoom.set_ylim(0, span)
+        if spec.kind == "stress_path":
+            zoom.set_xlim(0, span)
+        else:
+            zoom.set_xscale("symlog", linthresh=1e-3)
+            zoom.set_xlim(0, max(float(r.data["eps_dev"].max()) for r in mine))
+            zoom.set_xlabel(xlabel + ", linear below 1e-3")
+        what = "q and p'" if spec.kind == "stress_path" else "q"
+        zoom.set_title(f"{title.format(path=spec.path)}: {what} up to {span:.0f} kPa")
     return fig
 
 

@@ -147,3 +147,30 @@ def test_runs_are_read_in_paper_order(small_set):
     labels = [r.meta.label for r in read_runs(list(reversed(small_set)))]
     assert labels == ["UTC n = 0.425", "UTC n = 0.405", "UPS n = 0.425", "UPS n = 0.405",
                       "DTC n = 0.411"]
+
+
+def test_stress_figures_get_a_zoom_panel_when_the_dense_paths_dwarf_the_loose(tmp_path):
+    """When the densest path reaches many times p'_0 (as the real dense samples'
+    MPa), Figures 1-4 get a second panel at the scale of p'_0 where the loose
+    samples' paths are read; RF figures never do, nor does a set whose paths
+    all read at full scale (the paper-like set)."""
+    import matplotlib.pyplot as plt
+
+    from quicksand_analysis import figures
+
+    def dense_to_mpa(path, n, c):
+        if n == 0.405:
+            c["q"], c["p"] = 30 * c["q"], 30 * c["p"] - 29 * S.P0
+
+    for directory, modify, zoomed in (("plain", None, False), ("mpa", dense_to_mpa, True)):
+        d = tmp_path / directory
+        d.mkdir()
+        runs = read_runs(S.paper_like_set(str(d), modify))
+        colors = figures.porosity_colors([r.meta.porosity for r in runs])
+        for kind in ("stress_path", "deviatoric_stress", "redundancy_factor"):
+            fig = figures._plot_path(figures.FigureSpec("x", kind, "UTC", ""), runs, colors)
+            panels = 2 if zoomed and kind != "redundancy_factor" else 1
+            assert len(fig.axes) == panels, (directory, kind)
+            if panels == 2:
+                assert fig.axes[1].get_ylim()[1] == pytest.approx(2.0 * S.P0 / 1e3, rel=0.01)
+            plt.close(fig)
