@@ -1,8 +1,8 @@
 // How far apart the cores of a two-thread team are: the one-way time of a
 // cache line between threads 0 and 1, which every line one thread writes and
 // the other reads in a step pays (the interface particles' positions and
-// velocities, the shared particles' partial sums). On this project's VMs it
-// has ranged from 50 to 600 ns between runs, and a two-thread step with it:
+// velocities, the shared particles' partial sums). On a VM it can change by
+// ten times from one minute to the next, and a two-thread step with it:
 // `dem bench` prints it so that each two-thread figure says which it had.
 #pragma once
 

@@ -86,9 +86,8 @@ class NeighborList {
     bool operator<(const PairKey& o) const;
   };
   // build()'s working arrays, kept with their capacity from build to build:
-  // a rebuild in the step loop then touches no fresh memory (a page fault
-  // costs ~10 us on this project's VMs, and a rebuild of 3 600 spheres took
-  // ~140 of them, a third of its time). The pair arrays here are the
+  // a rebuild in the step loop then touches no fresh memory (page faults,
+  // slow under a hypervisor, were a third of a rebuild's time). The pair arrays here are the
   // previous list's, swapped out: the next build writes its list into them
   // (all but the contact states, which move within their own array).
   struct BuildScratch {

@@ -1,9 +1,8 @@
 // The step's parallel regions, without OpenMP when the team is one thread.
-// An OpenMP region of one thread still costs 1.1-1.4 us on this project's
-// VMs, and so does a barrier in it: libgomp wakes and waits with futex
-// system calls, ~1 us each under the hypervisor. Without its two regions
-// and barrier a 3 600-sphere step on one thread is 7 % shorter (80.6 ->
-// 74.8 ns per particle-step): more than the ~4 us of the calls themselves.
+// An OpenMP region of one thread still costs about a microsecond, and so
+// does a barrier in it (libgomp wakes and waits with futex system calls,
+// slow under a hypervisor): for a 3 600-sphere step on one thread, with what
+// the calls disturb, about 7 % of the step.
 #pragma once
 #include <omp.h>
 
