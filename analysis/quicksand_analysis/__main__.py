@@ -154,15 +154,9 @@ def cmd_study(args):
 
 
 def _loading_plan(file, test):
-    import json
+    from .study import read_plan_json
 
-    try:
-        with open(file, encoding="utf-8") as fh:
-            plan = json.load(fh)
-    except FileNotFoundError:
-        raise AnalysisError(f"{file}: no such file") from None
-    except ValueError as exc:
-        raise AnalysisError(f"{file}: not valid JSON ({exc})") from None
+    plan = read_plan_json(file)
     if not isinstance(plan, dict) or plan.get("study") != test or not isinstance(plan.get("runs"), list):
         raise AnalysisError(f"{file}: not a {test} plan (keys study = {test!r}, runs)")
     return plan

@@ -81,14 +81,19 @@ class StudyResult:
     claims: list            # [(id, quote, function)] in claims-file order
 
 
-def load_plan(file):
+def read_plan_json(file):
+    """A plan file's JSON (the workflow writes one per study and test)."""
     try:
         with open(file, encoding="utf-8") as fh:
-            plan = json.load(fh)
+            return json.load(fh)
     except FileNotFoundError:
         raise AnalysisError(f"{file}: no such file") from None
     except ValueError as exc:
         raise AnalysisError(f"{file}: not valid JSON ({exc})") from None
+
+
+def load_plan(file):
+    plan = read_plan_json(file)
     if not isinstance(plan, dict) or not isinstance(plan.get("conditions"), list) or "study" not in plan:
         raise AnalysisError(f"{file}: expected a study plan with 'study' and 'conditions'")
     for c in plan["conditions"]:
