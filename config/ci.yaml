@@ -48,7 +48,7 @@ particles:
   counts:    [3,       31,      122,     193,     122,     31,      3]
 
 mean_stress: 1.0e+5
-# Small samples calibrate less precisely: aim for +/-0.001 (the spec's limit; the
+# Small samples calibrate less precisely: aim for +/-0.001 (the documented limit; the
 # full config keeps the engine's default of 0.0005).
 prepare:
   porosity_tolerance: 0.001

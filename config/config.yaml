@@ -65,7 +65,7 @@ mean_stress: 1.0e+5
 # friction_max, compaction_friction, porosity_tolerance, max_trials, servo: {...}).
 # Empty: the engine's defaults (the key is then left out of the JSON).
 prepare:
-  # The spec's limit (each sample within +/-0.001 of its target); the engine's
+  # The tolerance of the reproduction (each sample within +/-0.001 of its target); the engine's
   # default aims at 0.0005 and costs about one more compaction per sample.
   porosity_tolerance: 0.001
 

@@ -120,7 +120,7 @@ def test_dry_run_lists_the_expected_files(wf):
     for target in ("results/bin/dem", "results/onsets.csv", "results/figures", "results/onset_order.ok",
                    "paper/report.md", "paper/report.html"):
         assert target in out, target
-    # the shear command line, as the spec's CLI has it
+    # the shear command line, as docs/config.md documents it
     assert "results/logs/shear/UTC_n0.425.log" in out
 
 
@@ -264,7 +264,7 @@ def test_invalid_configfile_fails(wf, tmp_path):
 def test_run_json_has_exactly_the_spec_keys():
     config = default_config()
     doc = ec.run_json(config, "UTC", 0.425)
-    # the spec's keys, plus the snapshots and measurements the default config's shear block asks for
+    # the documented run keys, plus the snapshots and measurements the default config's shear block asks for
     assert set(doc) == ENGINE_KEYS | {"control", "stop", "output", "threads", "meta", "snapshots", "measure"}
     assert doc["measure"] == ["fabric"]
     assert doc["snapshots"]["at_eps_dev"][0] == 0.0 and doc["snapshots"]["at_eps_dev"][-1] == 0.30
@@ -289,7 +289,7 @@ def test_run_json_has_exactly_the_spec_keys():
 def test_prepare_json_has_the_spec_prepare_keys():
     config = default_config()
     doc = ec.prepare_json(config, 0.414)
-    # the spec's keys, plus the default config's prepare block (the spec's +/-0.001)
+    # the documented prepare keys, plus the default config's prepare block (+/-0.001)
     assert set(doc) == ENGINE_KEYS | {"particles", "target_porosity", "mean_stress", "seed", "threads", "prepare"}
     assert doc["prepare"] == {"porosity_tolerance": 0.001}
     assert doc["particles"]["counts"] == [2, 20, 220, 870, 1376, 870, 220, 20, 2]

@@ -182,7 +182,7 @@ properties:
       target:
         type: string
         default: ""
-        description: cmake --build target ("" builds everything, as in the spec)
+        description: cmake --build target ("" builds everything)
       threads:
         type: integer
         minimum: 1
