@@ -25,7 +25,7 @@ from .figures import STYLE, _save, porosity_colors  # noqa: E402
 from .io import porosity_label, read_run  # noqa: E402
 
 KPA = 1e-3
-CRITERION_LABELS = {"strain": "double-amplitude axial strain", "p": "p' below its fraction of p'_0"}
+CRITERION_LABELS = {"strain": "double-amplitude axial strain {}", "p": "p' below {} of p'_0"}
 
 
 def csr_nl(results, double_amplitude, p_ratio):
@@ -48,7 +48,7 @@ def csr_nl(results, double_amplitude, p_ratio):
                         label=None if met else f"{porosity_label(n)} (not met)")
         ax.set_xscale("log")
         ax.set_xlabel("cycles to liquefaction N_L")
-        ax.set_title(f"{CRITERION_LABELS[criterion]} {thresholds[criterion]}")
+        ax.set_title(CRITERION_LABELS[criterion].format(thresholds[criterion]))
     axes[0].set_ylabel("CSR = q_cyc / (2 p'_0)")
     axes[0].legend()
     fig.suptitle("Cyclic resistance: CSR against cycles to liquefaction (open: not met by the run's end)")

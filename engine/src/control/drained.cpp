@@ -21,11 +21,15 @@ DrainedTriaxial::Settings DrainedTriaxial::read(JsonReader& keys) {
   return s;
 }
 
-// The lateral servo tracks a steadily drifting stress: a high gain keeps its
-// lag small, and a cap well above the axial rate leaves room for dilation.
+// The lateral servo tracks a steadily drifting stress: integral action
+// learns the lateral rate the loading needs (a proportional servo alone lags
+// by the drift per measurement over its gain, and the packing's modulus
+// estimate, an affine upper bound, shrinks that gain further while it
+// dilates); a cap well above the axial rate leaves room for dilation.
 ServoSettings DrainedTriaxial::servo_defaults(double axial_rate) {
   ServoSettings s;
   s.gain = 0.3;
+  s.integral = 0.1;
   s.max_rate = std::max(s.max_rate, 4.0 * std::abs(axial_rate));
   return s;
 }

@@ -45,8 +45,12 @@ void StressServo::apply(System& system) {
   const double per_pa =
       modulus > 0.0 ? settings_.gain / (modulus * system.dt * settings_.update_every) : 1e300;
   const double cap = settings_.max_rate;
-  auto servo_rate = [&](double error_pa) {
-    return std::clamp(per_pa * error_pa, -cap, cap);
+  const double integral_per_pa =
+      modulus > 0.0 ? settings_.integral / (modulus * system.dt * settings_.update_every) : 0.0;
+  auto servo_rate = [&](double error_pa, double& integral_rate) {
+    if (settings_.integral == 0.0) return std::clamp(per_pa * error_pa, -cap, cap);
+    integral_rate = std::clamp(integral_rate + integral_per_pa * error_pa, -cap, cap);
+    return std::clamp(per_pa * error_pa + integral_rate, -cap, cap);
   };
   Mat3 L = Mat3::Zero();
   double worst = 0.0;
@@ -55,7 +59,7 @@ void StressServo::apply(System& system) {
       L(a, a) = -*rates_[a];
     } else {
       const double err = *target_[a] - sigma(a, a);
-      L(a, a) = -servo_rate(err);  // compression positive: too little stress -> shorten
+      L(a, a) = -servo_rate(err, integral_rate_(a, a));  // compression positive: too little stress -> shorten
       worst = std::max(worst, std::abs(err) / scale_);
     }
   }
@@ -63,7 +67,7 @@ void StressServo::apply(System& system) {
     for (int b = a + 1; b < 3; ++b) {
       // Shear stress relaxes by a shear rate of its own sign (tension positive L).
       const double err = -sigma(a, b);
-      L(a, b) = L(b, a) = -servo_rate(err);
+      L(a, b) = L(b, a) = -servo_rate(err, integral_rate_(a, b));
       worst = std::max(worst, std::abs(err) / scale_);
     }
   L_ = L;
@@ -104,6 +108,7 @@ void StressServo::save(hid_t group) const {
   h5::write_attr(group, "calls", static_cast<std::int64_t>(calls_));
   h5::write_attr(group, "last_error", last_error_);
   h5::write_mat3(group, "L", L_);
+  h5::write_mat3(group, "integral_rate", integral_rate_);
 }
 
 void StressServo::restore(hid_t group) {
@@ -111,11 +116,13 @@ void StressServo::restore(hid_t group) {
   calls_ = static_cast<std::uint64_t>(h5::read_attr_int(group, "calls"));
   last_error_ = h5::read_attr_double(group, "last_error");
   L_ = h5::read_mat3(group, "L");
+  integral_rate_ = h5::exists(group, "integral_rate") ? h5::read_mat3(group, "integral_rate") : Mat3::Zero();
 }
 
 ServoSettings read_servo_settings(JsonReader r, ServoSettings s) {
   s.gain = r.number("gain", s.gain, 1e-6, 1.0);
   s.max_rate = r.number("max_rate", s.max_rate, 1e-12, 1e3);
+  s.integral = r.number("integral", s.integral, 0.0, 1.0);
   s.stress_tolerance = r.number("stress_tolerance", s.stress_tolerance, 1e-9, 1.0);
   s.unbalanced_tolerance = r.number("unbalanced_tolerance", s.unbalanced_tolerance, 1e-12, 10.0);
   s.hold_steps = static_cast<int>(r.integer("hold_steps", s.hold_steps, 1, 100'000'000));

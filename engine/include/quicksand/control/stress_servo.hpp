@@ -20,6 +20,10 @@ namespace qs {
 struct ServoSettings {
   double gain = 0.02;          // alpha: fraction of the stress error corrected per step
   double max_rate = 5.0e-4;    // 1/s, cap on every cell strain rate
+  // Integral action: this fraction of the error's rate accumulates per
+  // measurement, so a stress pushed steadily away (a lateral stress under
+  // axial loading) is held without the lag a proportional servo keeps.
+  double integral = 0.0;
   double stress_tolerance = 0.005;     // relative to the mean target
   double unbalanced_tolerance = 0.01;  // see measure/observables.hpp
   int hold_steps = 200;        // converged only after this many good steps in a row
@@ -52,6 +56,7 @@ class StressServo : public Control {
   int good_steps_ = 0;
   double last_error_ = 1.0;
   Mat3 L_ = Mat3::Zero();
+  Mat3 integral_rate_ = Mat3::Zero();  // the integral action's accumulated rates
   std::uint64_t calls_ = 0;
 };
 
