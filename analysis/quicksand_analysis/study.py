@@ -142,15 +142,24 @@ def _finite(values):
     return [v for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
 
 
+def _claimed(analyses, porosities):
+    """The analyses on the porosities the claims are checked on (all if None)."""
+    if porosities is None:
+        return analyses
+    return [a for a in analyses if any(abs(a.porosity - p) < 1e-9 for p in porosities)]
+
+
 def evaluate_study(plan, claims_file, window=DEFAULT_WINDOW):
-    """Every claim on every replicate set of every condition; a StudyResult."""
+    """Every claim on every replicate set of every condition (on the plan's
+    claim_porosities; every run enters the tables); a StudyResult."""
     runs, cells, claim_list = [], [], None
+    claim_porosities = plan.get("claim_porosities")
     for cond in plan["conditions"]:
         per_claim = collections.defaultdict(list)  # id -> [(passed, value, summary)]
         for k, files in sorted(cond["sets"].items(), key=lambda kv: int(kv[0])):
             analyses = analyze_runs(read_runs(files), window)
             runs += [run_numbers(cond["key"], int(k), a) for a in analyses]
-            results = evaluate_claims(analyses, claims_file)
+            results = evaluate_claims(_claimed(analyses, claim_porosities), claims_file)
             if claim_list is None:
                 claim_list = [(r.id, r.quote, r.function) for r in results]
             for r in results:

@@ -81,6 +81,16 @@ def test_the_median_over_the_sets_is_the_claims_value(sets):
     assert c.value_min <= c.value <= c.value_max
 
 
+def test_claims_are_checked_on_the_claim_porosities_and_every_run_is_kept(sets):
+    broken = plan("rate", [("x1", 1.0, [sets["c4a"]])])
+    assert cell(evaluate_study(broken, CLAIMS), C4, "x1").holds is False
+    # The run that breaks C4 (n = 0.419) as a sweep porosity: out of the claims, in the tables.
+    broken["claim_porosities"] = [0.425, 0.414, 0.411, 0.408, 0.405]
+    result = evaluate_study(broken, CLAIMS)
+    assert cell(result, C4, "x1").holds is True
+    assert 0.419 in {r.porosity for r in result.runs} and len(result.runs) == 12
+
+
 def test_convergence_compares_the_two_slowest_rates(sets):
     same = evaluate_study(plan("rate", [("x1", 1.0, [sets["late"]]), ("x0.3", 0.3, [sets["ok1"]]),
                                         ("x0.1", 0.1, [sets["ok2"]])]), CLAIMS)

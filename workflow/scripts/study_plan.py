@@ -276,10 +276,14 @@ def describe_run(config: dict, run: RunSpec) -> str:
 
 def plan_json(config: dict, name: str, runs_dir: str) -> dict:
     """What the analysis of study `name` reads: its conditions, their replicate
-    sets and run files, and the study's settings."""
+    sets and run files, the study's settings, and the porosities the paper's
+    claims are checked on (the base experiment's: a sweep's porosities, closer
+    together than the replicates scatter, locate the change of class but would
+    make the order claims a test of noise)."""
     return {
         "study": name,
         "settings": copy.deepcopy(_study(config, name)),
+        "claim_porosities": [float(p) for p in config["porosities"]],
         "conditions": [
             {"key": c.key, "label": c.label, "value": c.value,
              "sets": {str(k): [f"{runs_dir}/{r.name}.h5" for r in runs] for k, runs in c.sets.items()}}
