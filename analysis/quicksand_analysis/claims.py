@@ -73,12 +73,12 @@ def _by_path(analyses, paths=None):
             for p in chosen}
 
 
-def _same_porosity(a, b, tol):
+def same_porosity(a, b, tol):
     return abs(a - b) <= tol + 1e-12
 
 
 def _find(analyses, path, porosity, tol):
-    hits = [a for a in analyses if a.path == path and _same_porosity(a.porosity, porosity, tol)]
+    hits = [a for a in analyses if a.path == path and same_porosity(a.porosity, porosity, tol)]
     return hits[0] if hits else None
 
 
@@ -156,7 +156,7 @@ def medium_loose_temporary(analyses, very_loose_min_porosity, porosity_tolerance
     chosen = [a for a in analyses if a.porosity < very_loose_min_porosity - porosity_tolerance]
     for a in sorted(chosen, key=lambda a: (path_sort_key(a.path), -a.porosity)):
         is_exception = (a.path == exception_path
-                        and _same_porosity(a.porosity, exception_porosity, porosity_tolerance))
+                        and same_porosity(a.porosity, exception_porosity, porosity_tolerance))
         expected = NO_FLOW if is_exception else TEMPORARY
         details[a.meta.label] = {"class": a.cls.label, "expected": expected}
         text = f"{a.meta.label}: {a.cls.label}"
@@ -223,7 +223,7 @@ def rf_generally_above(analyses, porosity_tolerance, upper_path="UPS", lower_pat
         if frac is None:
             continue
         weighted, total = weighted + frac * width, total + width
-        excused = any(_same_porosity(n, e, porosity_tolerance) for e in excused_porosities)
+        excused = any(same_porosity(n, e, porosity_tolerance) for e in excused_porosities)
         details[f"{n:.3f}"] = {"fraction": frac, "range": width, "excused": excused}
         parts.append(f"n={n:.3f} {frac:.0%}{' (excused)' if excused else ''}")
         if frac < min_sample_fraction and not excused:

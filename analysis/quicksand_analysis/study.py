@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from .claims import DECIDING, evaluate_claims
+from .claims import DECIDING, evaluate_claims, same_porosity
 from .errors import AnalysisError
 from .io import path_sort_key, read_runs
 from .smoothing import DEFAULT_WINDOW
@@ -146,7 +146,7 @@ def _claimed(analyses, porosities):
     """The analyses on the porosities the claims are checked on (all if None)."""
     if porosities is None:
         return analyses
-    return [a for a in analyses if any(abs(a.porosity - p) < 1e-9 for p in porosities)]
+    return [a for a in analyses if any(same_porosity(a.porosity, p, 0.0) for p in porosities)]
 
 
 def evaluate_study(plan, claims_file, window=DEFAULT_WINDOW):

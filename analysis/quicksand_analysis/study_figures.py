@@ -113,8 +113,9 @@ def _against_inertial(result, quantity, ylabel, title, log_y):
             ax.set_yscale("log")
         ax.set(title=path, xlabel="inertial number at the start, I (-)", ylabel=ylabel)
     # One legend beside the panels: inside, nine porosities hide the curves.
-    if axes[0][0].get_legend_handles_labels()[0]:
-        axes[0][-1].legend(*axes[0][0].get_legend_handles_labels(), loc="center left", bbox_to_anchor=(1.02, 0.5),
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    if handles:
+        axes[0][-1].legend(handles, labels, loc="center left", bbox_to_anchor=(1.02, 0.5),
                            fontsize=8, title="median, range\nover replicates", title_fontsize=8)
     fig.suptitle(title)
     return fig

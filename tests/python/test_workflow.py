@@ -261,7 +261,7 @@ def test_invalid_configfile_fails(wf, tmp_path):
 # ------------------------------------------------------------ engine_config.py
 
 
-def test_run_json_has_exactly_the_spec_keys():
+def test_run_json_has_exactly_the_documented_keys():
     config = default_config()
     doc = ec.run_json(config, "UTC", 0.425)
     # the documented run keys, plus the snapshots and measurements the default config's shear block asks for
@@ -286,7 +286,7 @@ def test_run_json_has_exactly_the_spec_keys():
     json.dumps(doc, allow_nan=False)  # plain JSON
 
 
-def test_prepare_json_has_the_spec_prepare_keys():
+def test_prepare_json_has_the_documented_prepare_keys():
     config = default_config()
     doc = ec.prepare_json(config, 0.414)
     # the documented prepare keys, plus the default config's prepare block (+/-0.001)
