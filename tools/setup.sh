@@ -7,6 +7,7 @@ SUDO=""
 PACKAGES=(
   build-essential cmake g++ libeigen3-dev libhdf5-dev nlohmann-json3-dev libgtest-dev libomp-dev
   python3 python3-h5py python3-pandas python3-matplotlib python3-yaml python3-jsonschema python3-pytest
+  python3-venv python3-pip python3-setuptools python3-wheel
   snakemake hdf5-tools
   "$@"
 )

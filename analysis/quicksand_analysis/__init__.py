@@ -9,4 +9,6 @@ exported for ParaView by ``xdmf``.
 Command line: ``python3 -m quicksand_analysis --help``.
 """
 
-__version__ = "1.0.0"
+from ._version import read_version
+
+__version__ = read_version()
