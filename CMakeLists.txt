@@ -1,5 +1,10 @@
 cmake_minimum_required(VERSION 3.20)
-project(quicksand VERSION 0.1.0 LANGUAGES CXX C)
+# One version for the engine and the analysis package: the VERSION file
+# (analysis/quicksand_analysis reads it too). CMake reconfigures when it changes.
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/VERSION" quicksand_version)
+string(STRIP "${quicksand_version}" quicksand_version)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/VERSION")
+project(quicksand VERSION ${quicksand_version} LANGUAGES CXX C)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -22,7 +22,7 @@ const char* kUsage =
     "  dem info FILE.h5\n"
     "  dem models [--json]\n"
     "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW] [--workload]\n"
-    "  dem --version\n"
+    "  dem --version      (release, commit, build type, SIMD level)\n"
     "Run 'dem COMMAND --help' for details. Config keys: docs/config.md.\n";
 
 const char* kPrepareHelp =
@@ -129,7 +129,7 @@ int dispatch(int argc, char** argv) {
     return 0;
   }
   if (cmd == "--version") {
-    std::printf("quicksand %s\n", qs::engine_version());
+    std::printf("%s\n", qs::engine_build().c_str());
     return 0;
   }
   const Args a = parse(argc, argv, 2);

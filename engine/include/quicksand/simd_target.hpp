@@ -24,3 +24,20 @@
 #if defined(QUICKSAND_SIMD_AVX512) && defined(__GNUC__) && !defined(__clang__)
 #define QUICKSAND_SIMD_INTRINSICS 1
 #endif
+
+namespace qs {
+
+// What the SIMD kernels are compiled for (`dem --version`): AVX-512 in the
+// target regions above or by the compiler's own flags (a native build), else
+// AVX2 by the build's flags, else the x86-64 (or other) baseline.
+constexpr const char* simd_level() {
+#if defined(QUICKSAND_SIMD_INTRINSICS) || defined(__AVX512F__)
+  return "avx512";
+#elif defined(__AVX2__)
+  return "avx2";
+#else
+  return "baseline";
+#endif
+}
+
+}  // namespace qs
