@@ -18,7 +18,8 @@ const char* kUsage =
     "quicksand DEM engine\n"
     "usage:\n"
     "  dem prepare CONFIG.json -o SAMPLE.h5 [--threads N] [--quiet]\n"
-    "  dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume | --resume-if-matching] [--quiet]\n"
+    "  dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume | --resume-if-matching | --restart]\n"
+    "          [--quiet]\n"
     "  dem info FILE.h5\n"
     "  dem models [--json]\n"
     "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW] [--workload]\n"
@@ -33,16 +34,23 @@ const char* kPrepareHelp =
     "  stored in /calibration of the sample file.\n";
 
 const char* kRunHelp =
-    "dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume | --resume-if-matching] [--quiet]\n"
+    "dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume | --resume-if-matching | --restart]\n"
+    "        [--quiet]\n"
     "  Runs one loading (control, stop criterion, output schedule) from a sample\n"
     "  (a sample file, or a run file whose /final group is used). Writes a\n"
-    "  checkpoint OUT.h5.checkpoint periodically and on SIGINT/SIGTERM;\n"
+    "  checkpoint OUT.h5.checkpoint periodically and on SIGINT/SIGTERM/SIGHUP;\n"
     "  --resume continues from it bit-identically (a checkpoint of another\n"
-    "  config or sample is an error); --resume-if-matching continues from it\n"
-    "  when it is this run's and otherwise starts from the sample (what the\n"
-    "  workflow uses). A periodic checkpoint that cannot be written (a full\n"
-    "  disk) keeps the previous one and the run goes on. An output that is one\n"
-    "  of the inputs (same path, symlink or hard link) is refused.\n";
+    "  config or sample, or one failing its checksum, is an error);\n"
+    "  --resume-if-matching continues from it when it is this run's and sound,\n"
+    "  and otherwise says why and starts from the sample (what the workflow\n"
+    "  uses); --restart starts from the sample whatever checkpoint there is.\n"
+    "  A periodic checkpoint that cannot be written (a full disk) keeps the\n"
+    "  previous one and the run goes on. Refused before any work: an output\n"
+    "  that is one of the inputs (same path, symlink or hard link), that exists\n"
+    "  and is not a regular file (a symlink, FIFO, device, directory), whose\n"
+    "  directory is not writable or lacks room for the first checkpoint, or\n"
+    "  that another run is writing (lock file OUT.h5.lock); inputs that are\n"
+    "  not regular files; a stop the loading can never reach.\n";
 
 const char* kInfoHelp = "dem info FILE.h5\n  Prints what a sample, run or checkpoint file holds.\n";
 
@@ -81,7 +89,7 @@ struct Args {
   std::optional<int> threads;
   std::int64_t steps = 2000;
   int replicate = 1;
-  bool resume = false, resume_if_matching = false, quiet = false, help = false, json = false, workload = false;
+  bool resume = false, resume_if_matching = false, restart = false, quiet = false, help = false, json = false, workload = false;
 };
 
 int parse_int(const std::string& flag, const std::string& v, long long lo, long long hi) {
@@ -109,6 +117,7 @@ Args parse(int argc, char** argv, int first) {
     else if (s == "--tangential") a.tangential = value();
     else if (s == "--resume") a.resume = true;
     else if (s == "--resume-if-matching") a.resume_if_matching = true;
+    else if (s == "--restart") a.restart = true;
     else if (s == "--quiet" || s == "-q") a.quiet = true;
     else if (s == "--json") a.json = true;
     else if (s == "--workload") a.workload = true;
@@ -144,9 +153,12 @@ int dispatch(int argc, char** argv) {
   if (cmd == "run") {
     if (a.help) return std::fputs(kRunHelp, stdout), 0;
     need(a.positional.size() == 1 && !a.output.empty() && (!a.sample.empty() || a.resume), kRunHelp);
-    if (a.resume && a.resume_if_matching) throw qs::Error("--resume and --resume-if-matching are exclusive");
+    if (a.resume + a.resume_if_matching + a.restart > 1)
+      throw qs::Error("--resume, --resume-if-matching and --restart are exclusive");
+    if (a.restart && a.sample.empty()) throw qs::Error("--restart starts over from the sample: give --sample");
     qs::install_stop_signals();
     qs::RunOptions o{a.positional[0], a.sample, a.output, a.threads, a.resume, a.resume_if_matching, a.quiet};
+    o.restart = a.restart;
     return qs::run_command(o);
   }
   if (cmd == "info") {

@@ -13,6 +13,8 @@
 #include "quicksand/control/strain_rate.hpp"
 #include "quicksand/control/stress_servo.hpp"
 #include "quicksand/io/atomic_file.hpp"
+#include "quicksand/io/checksum.hpp"
+#include "quicksand/io/output_lock.hpp"
 #include "quicksand/io/sample.hpp"
 #include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/stress.hpp"
@@ -189,10 +191,17 @@ PrepareResult prepare_sample(const PrepareConfig& c, bool quiet) {
 
 int prepare_command(const std::string& config_path, const std::string& output_path, std::optional<int> threads,
                     bool quiet) {
+  require_regular_input(config_path, "config");
   const PrepareConfig c = read_prepare_config(config_path);
   omp_set_num_threads(threads.value_or(c.engine.threads));
-  check_output_directory(output_path);  // before any work
+  // Before any work: the output is not the config, is a regular file or
+  // absent, and has one writer (io/output_lock.hpp).
+  check_output_directory(output_path);
   require_not_an_input(output_path, config_path, "the config");
+  require_not_an_input(lock_path(output_path), config_path, "the config");
+  require_replaceable_output(output_path);
+  const OutputLock lock(output_path);
+  lock.remove_stale_temporaries(output_path, {config_path});
   const auto start = std::chrono::steady_clock::now();
   PrepareResult r = prepare_sample(c, quiet);
   const PrepareTrial& chosen = r.trials[r.chosen];
@@ -238,7 +247,7 @@ int prepare_command(const std::string& config_path, const std::string& output_pa
     h5::write_attr(file, "prepare_seconds",
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
-  write_file_atomically(output_path, file.bytes());
+  write_file_atomically(output_path, sealed_bytes(file));
   return 0;
 }
 

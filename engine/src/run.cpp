@@ -7,17 +7,24 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <optional>
+
+#include <unistd.h>
 
 #include "quicksand/control/registry.hpp"
 #include "quicksand/measure/registry.hpp"
 #include "quicksand/io/atomic_file.hpp"
+#include "quicksand/io/checkpoint.hpp"
+#include "quicksand/io/output_lock.hpp"
 #include "quicksand/io/sample.hpp"
 #include "quicksand/io/series.hpp"
 #include "quicksand/io/snapshot.hpp"
 #include "quicksand/measure/coordination.hpp"
 #include "quicksand/measure/strain.hpp"
 #include "quicksand/progress.hpp"
+#include "quicksand/run_end_check.hpp"
 #include "quicksand/version.hpp"
 
 namespace qs {
@@ -25,7 +32,34 @@ namespace qs {
 namespace {
 
 std::atomic<int> g_signal{0};
-extern "C" void on_stop_signal(int sig) { g_signal = sig; }
+// Set once the run steps: before it there is nothing to checkpoint, and a
+// signal ends the command at once (a slow or stuck read cannot hold it).
+std::atomic<bool> g_stepping{false};
+char g_lock_path[4096] = {};
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stepping.load()) {
+    g_signal = sig;
+    return;
+  }
+  static const char msg[] = "dem run: stopped by a signal before the first step (nothing to checkpoint yet)\n";
+  (void)!::write(STDERR_FILENO, msg, sizeof(msg) - 1);
+  if (g_lock_path[0]) ::unlink(g_lock_path);  // (held by us: no one else removes it)
+  ::_exit(128 + sig);
+}
+
+void remember_lock_for_signals(const std::string& path) {
+  if (path.size() < sizeof(g_lock_path)) std::memcpy(g_lock_path, path.c_str(), path.size() + 1);
+}
+
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case SIGHUP: return "SIGHUP";
+    default: return "a signal";
+  }
+}
 
 // When to record a row of the series: every N steps, or every so much
 // deviatoric strain (finer over the start of the run, where RF moves fast).
@@ -55,14 +89,6 @@ class OutputSchedule {
   double next_;
 };
 
-// What a run needs besides the system and its control to continue exactly.
-struct RunProgress {
-  Mat3 h_reference = Mat3::Identity();  // strains are measured from here
-  double next_output = 0.0;
-  double wall_seconds = 0.0;
-  std::uint64_t sample_digest = 0;  // of the state the run started from
-};
-
 void check_sane(const Observables& o, const System& s, const GuardSettings& guards) {
   if (!std::isfinite(o.p) || !std::isfinite(o.q) || !std::isfinite(o.kinetic_energy) || !o.stress.allFinite())
     throw Error("run: non-finite stress or energy at step " + std::to_string(o.step) +
@@ -80,64 +106,38 @@ void check_sane(const Observables& o, const System& s, const GuardSettings& guar
   }
 }
 
-void write_run_like(const std::string& path, const System& s, const Series& series,
-                    const std::vector<Snapshot>& snapshots, const RunConfig& cfg, int threads, double wall,
-                    const RunProgress* progress, const Control& control) {
-  h5::MemoryFile file;
-  {
-    h5::write_attr(file, "config", cfg.text);
-    h5::write_attr(file, "engine_version", std::string(engine_version()));
-    h5::write_attr(file, "threads", static_cast<std::int64_t>(threads));
-    h5::write_attr(file, "wall_seconds", wall);
-    {
-      h5::Handle g = h5::create_group(file, "series");
-      series.write(g);
-    }
-    {
-      h5::Handle g = h5::create_group(file, "final");
-      write_state(g, s, cfg.text);
-    }
-    if (!snapshots.empty()) {
-      h5::Handle g = h5::create_group(file, "snapshots");
-      for (std::size_t k = 0; k < snapshots.size(); ++k) {
-        write_snapshot(g, snapshot_name(k), snapshots[k]);
-      }
-    }
-    if (progress) {
-      h5::Handle g = h5::create_group(file, "resume");
-      h5::write_mat3(g, "h_reference", progress->h_reference);
-      h5::write_attr(g, "next_output", progress->next_output);
-      h5::write_attr(g, "sample_digest", static_cast<std::int64_t>(progress->sample_digest));
-      h5::Handle c = h5::create_group(g, "control");
-      control.save(c);
-    }
-  }
-  write_file_atomically(path, file.bytes());
-}
-
-// Why a checkpoint is not this run's (another config, or another starting
-// sample when one is given), or nothing when it is.
-std::optional<std::string> other_runs_checkpoint(const std::string& checkpoint, const RunConfig& cfg,
-                                                 const std::string& sample_path) {
-  h5::Handle file = h5::open_file(checkpoint);
-  if (h5::read_attr_string(file, "config") != cfg.text) return checkpoint + " was written with a different config";
-  h5::Handle rg = h5::open_group(file, "resume");
-  if (!h5::has_attr(rg, "sample_digest") || !h5::exists(rg, "control"))
-    return checkpoint + " was written by an older engine";
-  if (!sample_path.empty() && static_cast<std::uint64_t>(h5::read_attr_int(rg, "sample_digest")) !=
-                                  state_digest(load_sample(sample_path, cfg.engine)))
-    return checkpoint + " was written from another sample than " + sample_path;
-  return std::nullopt;
-}
-
 }  // namespace
 
 void install_stop_signals() {
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // (no SA_RESTART: a slow read returns instead of resuming)
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
 }
 
 bool stop_requested() { return g_signal.load() != 0; }
+
+namespace {
+
+// Before any work, for the output and its checkpoint: neither is an input,
+// each is a regular file or absent; then the lock (the directory writable,
+// one writer) and the removal of this output's dead temporaries.
+std::unique_ptr<OutputLock> guard_outputs(const RunOptions& opt, const std::string& checkpoint) {
+  if (!opt.sample_path.empty()) require_regular_input(opt.sample_path, "sample");
+  check_output_directory(opt.output_path);
+  for (const std::string& out : {opt.output_path, checkpoint, lock_path(opt.output_path)}) {
+    require_not_an_input(out, opt.config_path, "the config");
+    if (!opt.sample_path.empty()) require_not_an_input(out, opt.sample_path, "the sample");
+  }
+  for (const std::string& out : {opt.output_path, checkpoint}) require_replaceable_output(out);
+  auto lock = std::make_unique<OutputLock>(opt.output_path);
+  for (const std::string& out : {opt.output_path, checkpoint})
+    lock->remove_stale_temporaries(out, {opt.config_path, opt.sample_path});
+  return lock;
+}
+
+}  // namespace
 
 int run_command(const RunOptions& opt) {
   const auto started = std::chrono::steady_clock::now();
@@ -145,74 +145,70 @@ int run_command(const RunOptions& opt) {
   const auto since = [](std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
+  g_stepping = false;
+  const std::string checkpoint = checkpoint_path(opt.output_path);
+  require_regular_input(opt.config_path, "config");
   const RunConfig cfg = read_run_config(opt.config_path);
   const int threads = opt.threads.value_or(cfg.engine.threads);
   omp_set_num_threads(threads);
-  const std::string checkpoint = opt.output_path + ".checkpoint";
-  // Before any work: an output never overwrites an input.
-  check_output_directory(opt.output_path);
-  for (const std::string& out : {opt.output_path, checkpoint}) {
-    require_not_an_input(out, opt.config_path, "the config");
-    if (!opt.sample_path.empty()) require_not_an_input(out, opt.sample_path, "the sample");
-    remove_stale_temporaries(out);
-  }
+  const std::unique_ptr<OutputLock> lock = guard_outputs(opt, checkpoint);
+  remember_lock_for_signals(lock->path());
 
+  // The sample, when given: a fresh start's state, and what a checkpoint's
+  // run must have started from.
+  std::optional<System> sample;
+  std::optional<SampleIdentity> sample_id;
+  if (!opt.sample_path.empty()) {
+    sample = load_sample(opt.sample_path, cfg.engine);
+    sample_id = SampleIdentity{opt.sample_path, state_digest(*sample)};
+  }
+  std::optional<ResumedRun> resumed;
+  if (!opt.restart && (opt.resume || opt.resume_if_matching) && std::filesystem::exists(checkpoint)) {
+    try {
+      resumed = read_checkpoint(checkpoint, cfg, sample_id);
+      if (!resumed->note.empty())
+        std::fprintf(stderr, "dem run: checkpoint %s: %s\n", checkpoint.c_str(), resumed->note.c_str());
+    } catch (const CheckpointRefused& e) {
+      if (opt.resume || !sample)
+        throw Error("resume: checkpoint " + checkpoint + " cannot be resumed: " + e.what() +
+                    "; delete it, or use --restart to start the run over from the sample");
+      std::fprintf(stderr, "dem run: checkpoint %s cannot be resumed: %s; starting from the sample\n",
+                   checkpoint.c_str(), e.what());
+    }
+  }
+  const bool resuming = resumed.has_value();
   System sys;
   Series series;
   std::vector<Snapshot> snapshots;
   RunProgress rp;
-  bool resuming = false;
-  if ((opt.resume || opt.resume_if_matching) && std::filesystem::exists(checkpoint)) {
-    const std::optional<std::string> other = other_runs_checkpoint(checkpoint, cfg, opt.sample_path);
-    if (!other)
-      resuming = true;
-    else if (opt.resume)
-      throw Error("resume: " + *other + " (delete it to start the run over)");
-    else
-      std::fprintf(stderr, "dem run: %s; starting from the sample\n", other->c_str());
-  }
   std::unique_ptr<Control> control;
   if (resuming) {
-    sys = load_sample(checkpoint, cfg.engine);
-    h5::Handle file = h5::open_file(checkpoint);
-    h5::Handle sg = h5::open_group(file, "series");
-    series.read(sg);
-    if (h5::exists(file, "snapshots")) {
-      h5::Handle snaps = h5::open_group(file, "snapshots");
-      for (std::size_t k = 0;; ++k) {
-        const std::string name = snapshot_name(k);
-        if (!h5::exists(snaps, name)) break;
-        h5::Handle g = h5::open_group(snaps, name);
-        snapshots.push_back(read_snapshot(g));
-      }
-    }
-    h5::Handle rg = h5::open_group(file, "resume");
-    rp.h_reference = h5::read_mat3(rg, "h_reference");
-    rp.next_output = h5::read_attr_double(rg, "next_output");
-    rp.sample_digest = static_cast<std::uint64_t>(h5::read_attr_int(rg, "sample_digest"));
-    rp.wall_seconds = h5::read_attr_double(file, "wall_seconds");
-    // The loading from the run's first cell, then its own state.
-    control = cfg.control.make(LoadingStart{sys, rp.h_reference, 0});
-    h5::Handle cg = h5::open_group(rg, "control");
-    control->restore(cg);
+    sys = std::move(resumed->system);
+    series = std::move(resumed->series);
+    snapshots = std::move(resumed->snapshots);
+    rp = resumed->progress;
+    control = std::move(resumed->control);
+    resumed.reset();
   } else {
-    if (opt.sample_path.empty()) throw Error("run: --sample is required");
-    sys = load_sample(opt.sample_path, cfg.engine);
+    if (!sample) throw Error("run: --sample is required");
+    sys = std::move(*sample);
     sys.step = 0;
     sys.time = 0.0;
     rp.h_reference = sys.cell.h();
-    rp.sample_digest = state_digest(sys);
+    rp.sample_digest = sample_id->digest;
     control = cfg.control.make(LoadingStart{sys, rp.h_reference, 0});
   }
+  sample.reset();
+  require_reachable_end(cfg, sys, *control, rp.h_reference);
   // The series' columns beyond the standard ones: the loading's, then the
   // measurements the config asks for.
   std::vector<std::unique_ptr<Measurement>> measurements;
-  std::vector<std::string> extra_names = control->series_names();
+  std::vector<SeriesColumn> extra_columns = control->series_columns();
   for (const std::string& name : cfg.measure) {
     measurements.push_back(make_measurement(name));
-    for (const std::string& column : measurements.back()->columns()) extra_names.push_back(column);
+    for (const SeriesColumn& column : measurements.back()->columns()) extra_columns.push_back(column);
   }
-  if (!resuming) series.set_extra_columns(extra_names);
+  series.set_extra_columns(extra_columns);  // (a resumed series keeps its rows)
   const auto extra_values = [&]() {
     std::vector<double> v = control->series_values();
     for (const auto& m : measurements)
@@ -244,11 +240,18 @@ int run_command(const RunOptions& opt) {
   const double v0 = Cell(rp.h_reference).volume();
   Progress progress(opt.quiet, std::filesystem::path(opt.output_path).stem().string());
   double last_checkpoint = progress.elapsed_seconds();
+  const auto run_file = [&](double wall) { return RunFile{sys, series, snapshots, cfg, threads, wall}; };
+  // Before the first step: room for the first checkpoint (the output is
+  // larger still), measured on the checkpoint this state would make.
+  {
+    rp.next_output = schedule.next();
+    require_room(checkpoint, run_file_bytes(run_file(rp.wall_seconds), &rp, control.get()).size(),
+                 "its first checkpoint");
+  }
   auto save_checkpoint = [&]() {
     const auto t0 = std::chrono::steady_clock::now();
     rp.next_output = schedule.next();
-    write_run_like(checkpoint, sys, series, snapshots, cfg, threads, rp.wall_seconds + progress.elapsed_seconds(),
-                   &rp, *control);
+    write_checkpoint(checkpoint, run_file(rp.wall_seconds + progress.elapsed_seconds()), rp, *control);
     times.checkpoints_seconds += since(t0);
     ++times.checkpoints;
   };
@@ -275,6 +278,7 @@ int run_command(const RunOptions& opt) {
     return stop.eps_dev && may_reach(*stop.eps_dev);
   };
   bool recorded_last = true;
+  g_stepping = true;
   while (true) {
     const bool done = (stop.eps_dev && eps_dev >= *stop.eps_dev) ||
                       (stop.steps && sys.step >= static_cast<std::uint64_t>(*stop.steps)) ||
@@ -285,8 +289,8 @@ int run_command(const RunOptions& opt) {
     if (stop_requested() && sys.complete()) {
       save_checkpoint();
       progress.finish();
-      std::fprintf(stderr, "dem run: stopped by signal at step %llu; checkpoint %s (continue with --resume)\n",
-                   static_cast<unsigned long long>(sys.step), checkpoint.c_str());
+      std::fprintf(stderr, "dem run: stopped by %s at step %llu; checkpoint %s written (continue with --resume)\n",
+                   signal_name(g_signal.load()), static_cast<unsigned long long>(sys.step), checkpoint.c_str());
       return 128 + g_signal.load();
     }
     const bool checkpoint_after = cfg.checkpoint.every_seconds > 0 &&
@@ -336,8 +340,7 @@ int run_command(const RunOptions& opt) {
   progress.finish();
   const auto write_started = std::chrono::steady_clock::now();
   try {
-    write_run_like(opt.output_path, sys, series, snapshots, cfg, threads, rp.wall_seconds + progress.elapsed_seconds(),
-                   nullptr, *control);
+    write_run_file(opt.output_path, run_file(rp.wall_seconds + progress.elapsed_seconds()));
   } catch (const Error& e) {
     if (!std::filesystem::exists(checkpoint)) throw;
     throw Error(std::string(e.what()) + "; the checkpoint " + checkpoint +

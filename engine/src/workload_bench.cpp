@@ -11,6 +11,7 @@
 #include <random>
 
 #include "quicksand/io/atomic_file.hpp"
+#include "quicksand/io/checksum.hpp"
 #include "quicksand/io/config.hpp"
 #include "quicksand/io/hdf5.hpp"
 #include "quicksand/io/sample.hpp"
@@ -90,7 +91,7 @@ void workload_bench(const BenchOptions& o, const System& sample) {
   {
     h5::MemoryFile file;
     write_state(file, sample, "{}");
-    write_file_atomically(sample_path, file.bytes());
+    write_file_atomically(sample_path, sealed_bytes(file));
   }
   StepPhases::time_new_steppers = static_cast<std::size_t>(threads);
 

@@ -1,9 +1,9 @@
 // Outputs reach the disk whole or not at all: a write that fails (here a
 // file-size limit, which makes write() fail as a full disk does) leaves the
 // final name as it was, no temporary, and an error naming the file and the
-// cause; an output is never one of the inputs; temporaries of killed
-// processes are cleaned up. (The full-disk case itself, on a small tmpfs,
-// is tests/python/test_engine_full_disk.py.)
+// cause; an output is never one of the inputs, nor anything but a regular
+// file. (Temporaries of killed processes: output_lock_test.cpp. The
+// full-disk case itself, on a small tmpfs, is tests/python/test_full_disk.py.)
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -122,22 +122,6 @@ TEST(AtomicFile, AnOutputIsNeverAnInput) {
   write_file_atomically(dir.file("other.h5"), bytes_of("a sample"));  // same bytes, another file
   EXPECT_NO_THROW(require_not_an_input(dir.file("other.h5"), input, "the sample"));
   EXPECT_NO_THROW(require_not_an_input(dir.file("new.h5"), input, "the sample"));
-}
-
-TEST(AtomicFile, TemporariesOfDeadProcessesAreRemoved) {
-  TempDir dir("atomic_stale");
-  const pid_t child = fork();
-  if (child == 0) _exit(0);
-  waitpid(child, nullptr, 0);  // a PID that no longer runs
-  const std::string path = dir.file("out.h5");
-  const std::string dead = path + ".tmp." + std::to_string(child);
-  const std::string alive = path + ".tmp." + std::to_string(getppid());
-  const std::string other = dir.file("other.h5.tmp." + std::to_string(child));
-  for (const std::string& f : {dead, alive, other}) write_file_atomically(f, bytes_of("partial"));
-  remove_stale_temporaries(path);
-  EXPECT_FALSE(fs::exists(dead));
-  EXPECT_TRUE(fs::exists(alive));
-  EXPECT_TRUE(fs::exists(other));  // another output's
 }
 
 TEST(MemoryFile, ItsImageIsAReadableHdf5File) {

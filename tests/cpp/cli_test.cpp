@@ -3,7 +3,13 @@
 // left behind. A valid run is checked first so the failures are for the
 // stated reasons.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
 
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +21,7 @@
 #include <utility>
 
 #include "quicksand/io/hdf5.hpp"
+#include "quicksand/io/output_lock.hpp"
 #include "test_helpers.hpp"
 
 namespace qs::test {
@@ -215,6 +222,161 @@ TEST_F(Cli, PrepareUnknownKeyIsNamed) {
   const std::string bad = dir.file("prepare.json");
   write_text(bad, R"({ "particles": { "diameters": [3e-4], "counts": [20] }, "target_porosty": 0.41 })");
   expect_clean_failure(dir, "prepare '" + bad + "' -o '" + out + "' --quiet", out, "target_porosty");
+}
+
+
+// ---------------------------------------------------------------- outputs that are not plain files (issue 29)
+
+// A refusal before any work: one line naming the problem, nothing created
+// or removed, and the node at `output` still what it was.
+void expect_refused_before_work(const TempDir& dir, const std::string& args, const std::string& needle) {
+  const auto before = listing(dir);
+  const Result r = run_dem(args, dir);
+  EXPECT_EQ(r.exit_code, 1) << args << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "not one line: " << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << "message does not mention '" << needle << "': " << r.err;
+  EXPECT_EQ(listing(dir), before) << "files created or removed for: " << args << " / " << r.err;
+}
+
+mode_t node_type(const std::string& path) {
+  struct stat st {};
+  return ::lstat(path.c_str(), &st) == 0 ? (st.st_mode & S_IFMT) : 0;
+}
+
+TEST_F(Cli, AnOutputThatIsASymlinkIsRefused) {
+  const std::string target = dir.file("target.h5"), link = dir.file("link.h5");
+  write_text(target, "the target's old content");
+  std::filesystem::create_symlink(target, link);
+  expect_refused_before_work(dir, "run '" + config + "' --sample '" + sample + "' -o '" + link + "' --quiet",
+                             "is a symbolic link to " + target);
+  EXPECT_EQ(node_type(link), S_IFLNK);
+  std::ifstream in(target);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "the target's old content");
+  // (prepare too)
+  const std::string prep = dir.file("prepare.json");
+  write_text(prep, R"({ "particles": { "diameters": [3e-4], "counts": [20] } })");
+  expect_refused_before_work(dir, "prepare '" + prep + "' -o '" + link + "' --quiet", "is a symbolic link");
+}
+
+TEST_F(Cli, AnOutputThatIsAFifoIsRefused) {
+  const std::string fifo = dir.file("fifo.h5");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  expect_refused_before_work(dir, "run '" + config + "' --sample '" + sample + "' -o '" + fifo + "' --quiet",
+                             "is a FIFO (named pipe), not a regular file");
+  EXPECT_EQ(node_type(fifo), S_IFIFO);
+}
+
+TEST_F(Cli, AnOutputThatIsADirectoryIsRefused) {
+  const std::string d = dir.file("d.h5");
+  std::filesystem::create_directory(d);
+  expect_refused_before_work(dir, "run '" + config + "' --sample '" + sample + "' -o '" + d + "' --quiet",
+                             "is a directory, not a regular file");
+  EXPECT_EQ(node_type(d), S_IFDIR);
+  // A checkpoint's name that is a directory is refused as well.
+  std::filesystem::create_directory(out + ".checkpoint");
+  expect_refused_before_work(dir, run_args(config, sample), ".checkpoint is a directory");
+}
+
+TEST_F(Cli, AnOutputThatIsACharacterDeviceIsRefused) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mknod of a character device needs root (CI runs as root)";
+  const std::string null = dir.file("null.h5");
+  ASSERT_EQ(::mknod(null.c_str(), S_IFCHR | 0666, makedev(1, 3)), 0);  // the null device's numbers
+  expect_refused_before_work(dir, "run '" + config + "' --sample '" + sample + "' -o '" + null + "' --quiet",
+                             "is a character device, not a regular file");
+  EXPECT_EQ(node_type(null), S_IFCHR);
+}
+
+// A FIFO as input is refused before it is opened: the open would block
+// until a writer came, and no signal would stop it.
+TEST_F(Cli, InputsThatAreFifosAreRefusedWithoutBlocking) {
+  const std::string fifo = dir.file("in.fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  expect_refused_before_work(dir, "run '" + config + "' --sample '" + fifo + "' -o '" + out + "' --quiet",
+                             "sample: " + fifo + " is a FIFO");
+  expect_refused_before_work(dir, "run '" + fifo + "' --sample '" + sample + "' -o '" + out + "' --quiet",
+                             "config: " + fifo + " is a FIFO");
+  expect_refused_before_work(dir, "prepare '" + fifo + "' -o '" + out + "' --quiet", "config: " + fifo + " is a FIFO");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
+}
+
+// The stale-temporary cleanup once removed any OUT.tmp.PID whose pid was
+// not running, the input sample included.
+TEST_F(Cli, AnInputNamedLikeAStaleTemporaryIsKept) {
+  const std::string input = out + ".tmp.999998";
+  std::filesystem::copy_file(sample, input);
+  const Result r = run_dem(run_args(config, input), dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(input)) << "the input sample was deleted";
+  EXPECT_TRUE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(out + ".lock")) << "the lock file goes with the run";
+}
+
+TEST_F(Cli, ASecondRunOnALockedOutputIsRefusedNamingTheHolder) {
+  const OutputLock holder(out);  // as a run in progress holds it
+  expect_refused_before_work(dir, run_args(config, sample),
+                             "is being written by another dem run (pid " + std::to_string(::getpid()) + " on host ");
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// ---------------------------------------------------------------- runs that cannot end
+
+TEST_F(Cli, AStopTheLoadingNeverReachesIsRefused) {
+  const std::string cfg = dir.file("never.json");
+  for (const char* rates : {"[0, 0, 0]", "[1e-4, 1e-4, 1e-4]"}) {
+    write_text(cfg, std::string(R"({ "control": { "type": "strain_rate", "rates": )") + rates +
+                        R"( }, "stop": { "eps_dev": 0.1 } })");
+    expect_refused_before_work(dir, run_args(cfg, sample), "have no deviatoric part");
+  }
+  write_text(cfg, R"({ "control": { "type": "none" }, "stop": { "eps_dev": 0.1 } })");
+  expect_refused_before_work(dir, run_args(cfg, sample), "keeps the cell fixed");
+  // With a step limit beside it the run ends, and is not refused.
+  write_text(cfg, R"({ "control": { "type": "strain_rate", "rates": [0, 0, 0] }, "stop": { "eps_dev": 0.1, "steps": 20 } })");
+  EXPECT_EQ(run_dem(run_args(cfg, sample), dir).exit_code, 0);
+}
+
+TEST_F(Cli, AStrainThatWouldShrinkTheCellBelowTheInteractionRangeIsRefused) {
+  const std::string cfg = dir.file("shrink.json");
+  // Axis 2 compressed at 2/s: by eps_dev 4 (1.63 s) its side of 6 mm is
+  // 0.23 mm, below twice the interaction range (2 x 0.35 mm).
+  write_text(cfg, R"({ "control": { "type": "strain_rate", "rates": [-1, 2, -1] }, "stop": { "eps_dev": 4.0 } })");
+  expect_refused_before_work(dir, run_args(cfg, sample), "would shrink the cell");
+  // A step limit that ends the run long before is fine.
+  write_text(cfg, R"({ "control": { "type": "strain_rate", "rates": [-1, 2, -1] },
+                       "stop": { "eps_dev": 4.0, "steps": 2 } })");
+  const Result ok = run_dem(run_args(cfg, sample), dir);
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
+// ---------------------------------------------------------------- checksums
+
+// The byte offset of a contiguous dataset's values in its file.
+haddr_t offset_of(const std::string& path, const std::string& dataset) {
+  h5::Handle f = h5::open_file(path);
+  h5::Handle d(H5Dopen2(f, dataset.c_str(), H5P_DEFAULT), H5Dclose);
+  return H5Dget_offset(d);
+}
+
+TEST_F(Cli, AFlippedByteInASampleIsRefused) {
+  ASSERT_EQ(run_dem(run_args(config, sample), dir).exit_code, 0);  // a run file: a sample with a checksum
+  const std::string chained = dir.file("chained.h5"), flipped = dir.file("flipped.h5");
+  std::filesystem::copy_file(out, chained);
+  std::filesystem::copy_file(out, flipped);
+  std::filesystem::remove(out);
+  const haddr_t at = offset_of(flipped, "final/particles/velocity");
+  ASSERT_NE(at, HADDR_UNDEF) << "velocity is not stored contiguously";
+  {
+    std::fstream f(flipped, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(static_cast<std::streamoff>(at + 5));
+    char c = 0;
+    f.read(&c, 1);
+    c = static_cast<char>(c ^ 0x01);
+    f.seekp(static_cast<std::streamoff>(at + 5));
+    f.write(&c, 1);
+  }
+  expect_clean_failure(dir, run_args(config, flipped), out, "checksum mismatch");
+  const Result r = run_dem(run_args(config, chained), dir);  // the same file unflipped loads
+  EXPECT_EQ(r.exit_code, 0) << r.err;
 }
 
 }  // namespace

@@ -27,11 +27,13 @@ struct RunOptions {
   bool resume_if_matching = false;  // from the checkpoint if it is this run's, else from the sample
   bool quiet = false;
   RunTimes* times = nullptr;        // filled in when given
+  bool restart = false;             // from the sample, whatever checkpoint there is (it is replaced)
 };
 
 int run_command(const RunOptions& options);
 
-// Set by SIGINT/SIGTERM: the run writes a checkpoint and stops.
+// SIGINT, SIGTERM and SIGHUP: once the run steps, it writes a checkpoint
+// and stops (exit 128 + the signal); before, it ends at once.
 void install_stop_signals();
 bool stop_requested();
 

@@ -4,6 +4,8 @@
 #include <filesystem>
 
 #include "quicksand/contact/law.hpp"
+#include "quicksand/io/atomic_file.hpp"
+#include "quicksand/io/checksum.hpp"
 #include "quicksand/io/config.hpp"
 #include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/stress.hpp"
@@ -297,9 +299,17 @@ bool read_state(hid_t group, System& s) {
   return true;
 }
 
-System load_sample(const std::string& path, const EngineSettings& engine) {
+System load_sample(const std::string& path, const EngineSettings& engine, bool verify) {
   if (!std::filesystem::exists(path)) throw Error("sample: " + path + " does not exist");
+  require_regular_input(path, "sample");  // (opening a FIFO would block)
   h5::Handle file = h5::open_file(path);
+  if (verify) {
+    try {
+      verify_checksum(file);
+    } catch (const Error& e) {
+      throw Error("sample: " + path + ": " + e.what());
+    }
+  }
   System s;
   s.material = engine.material;
   s.contact = engine.contact;

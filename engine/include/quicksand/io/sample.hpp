@@ -22,8 +22,10 @@ void write_state(hid_t group, const System& s, const std::string& config_text);
 bool read_state(hid_t group, System& s);
 
 // Loads a sample file or, for a run file, its /final group, into a ready
-// system with the engine settings of a config.
-System load_sample(const std::string& path, const EngineSettings& engine);
+// system with the engine settings of a config. The file's checksum
+// (io/checksum.hpp) is verified first unless the caller already did; a file
+// without one (older engines, hand-made samples) loads unverified.
+System load_sample(const std::string& path, const EngineSettings& engine, bool verify_checksum = true);
 
 // A fingerprint of a packing (cell, radii, positions, velocities, spins):
 // which sample a checkpoint's run started from.
