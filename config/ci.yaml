@@ -5,7 +5,7 @@
 # while mappings are merged key by key (a strain path only in config.yaml would
 # still run; one added here is extra).
 # Everything goes under results/ci, the report included, so CI never touches the
-# full-size results or paper/report.*.
+# full-size results.
 
 # Three of the paper's porosities: the loosest, a very loose and the densest
 # (a 505-sphere sample spans porosity ~0.38 to ~0.43 with the preparation
@@ -90,12 +90,12 @@ drained:
   every_steps: 100
 
 results: results/ci
-python: /usr/bin/python3
+python: python3
 
 report:
   claims: paper/claims.yaml
-  md: results/ci/report.md
-  html: results/ci/report.html
+  md: "{results}/report.md"
+  html: "{results}/report.html"
 
 build:
   cmake_args: "-DCMAKE_BUILD_TYPE=Release"

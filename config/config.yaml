@@ -127,14 +127,20 @@ drained:
 # Output directory (samples, runs, configs, logs, figures, onsets). Never committed.
 results: results
 
-# Python interpreter for the analysis package (analysis/quicksand_analysis).
-python: /usr/bin/python3
+# Python interpreter for the analysis package (analysis/quicksand_analysis): a
+# name on PATH or a path. It must import numpy, pandas, h5py, matplotlib and
+# yaml (checked before any job); where `python3` on PATH lacks them (a pyenv
+# interpreter), give Debian's: --config python=/usr/bin/python3.
+python: python3
 
-# The comparison report: the paper's claims in, Markdown and HTML out.
+# The comparison report: the paper's claims in, Markdown and HTML out, beside
+# the results ("{results}" is the results directory, so that another
+# experiment's report never replaces this one's). To keep the report of the
+# default run in paper/ as well, give md: paper/report.md, html: paper/report.html.
 report:
   claims: paper/claims.yaml
-  md: paper/report.md
-  html: paper/report.html
+  md: "{results}/report.md"
+  html: "{results}/report.html"
 
 # How the engine binary build/bin/dem is built.
 build:

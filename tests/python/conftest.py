@@ -12,6 +12,12 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 for p in (os.path.join(ROOT, "analysis"), HERE):
     if p not in sys.path:
         sys.path.insert(0, p)
+# The workflows the tests start run `python: python3` (the config's default):
+# the interpreter running the tests, whatever else is first on PATH (a pyenv
+# python3 without the analysis' packages).
+_bin = os.path.dirname(sys.executable)
+if os.environ.get("PATH", "").split(os.pathsep)[0] != _bin:
+    os.environ["PATH"] = _bin + os.pathsep + os.environ.get("PATH", "")
 
 
 import pytest  # noqa: E402

@@ -118,7 +118,7 @@ def test_dry_run_lists_the_expected_files(wf):
             assert f"results/configs/{path}_n{p}.json" in out
         assert f"results/configs/prepare_n{p}.json" in out
     for target in ("results/bin/dem", "results/onsets.csv", "results/figures", "results/onset_order.ok",
-                   "paper/report.md", "paper/report.html"):
+                   "results/report.md", "results/report.html"):
         assert target in out, target
     # the shear command line, as docs/config.md documents it
     assert "results/logs/shear/UTC_n0.425.log" in out
@@ -196,9 +196,9 @@ def test_every_rule_declares_log_threads_resources_message():
 @pytest.mark.parametrize(
     "override, expect",
     [
-        (["porosities=[-0.1,0.425]"], ["porosities[0]", "-0.1", "between 0 and 1"]),
-        (["porosities=[0.425,1.0]"], ["porosities[1]", "between 0 and 1"]),
-        (["porosities=[1.2]"], ["porosities[0]", "between 0 and 1"]),
+        (["porosities=[-0.1,0.425]"], ["porosities[0]", "-0.1", "minimum of 0.2", "0.2-0.9"]),
+        (["porosities=[0.425,1.0]"], ["porosities[1]", "maximum of 0.9"]),
+        (["porosities=[1.2]"], ["porosities[0]", "maximum of 0.9"]),
         (["porosities=[0.425,0.425]"], ["porosities", "more than once"]),
         (["porosities=[]"], ["porosities"]),
         (["strain_paths={UTC: [1.0e-4, -1.0e-4]}"], ["strain_paths.UTC", "too short", "exactly three"]),
@@ -234,8 +234,8 @@ def test_invalid_config_fails_with_clear_message(override, expect):
 @pytest.mark.parametrize(
     "override, expect",
     [
-        (["porosities=[-0.1,0.425]"], ["porosities[0]", "-0.1", "between 0 and 1"]),
-        (["porosities=[0.425,1.0]"], ["porosities[1]", "between 0 and 1"]),
+        (["porosities=[-0.1,0.425]"], ["porosities[0]", "-0.1", "minimum of 0.2"]),
+        (["porosities=[0.425,1.0]"], ["porosities[1]", "maximum of 0.9"]),
         (["strain_paths={UTC: [1.0e-4, -1.0e-4]}"], ["strain_paths.UTC", "too short", "exactly three"]),
         (["engine={threads: 4}"], ["engine.threads", "set by the workflow"]),
     ],
@@ -493,4 +493,4 @@ def test_failed_order_check_leaves_no_marker(tmp_path):
     assert proc.returncode != 0
     assert not (wd / "results/onset_order.ok").exists()
     assert (wd / "results/onsets.csv").exists()
-    assert (wd / "paper/report.md").exists()  # the report is written before the check
+    assert (wd / "results/report.md").exists()  # the report is written before the check

@@ -15,11 +15,23 @@ BUILD_BIN = "build/bin/dem"
 # pipeline runs cannot change (or crash) a binary in use.
 BIN = f"{R}/bin/dem"
 PY = config["python"]
+# The interpreter must import what the analysis imports: checked now, not when
+# the first analysis job fails after the engine jobs (workflow/scripts/preflight.py).
+_PY_PROBE = preflight.probe_python(PY)
+_PY_PROBLEM = preflight.python_problem(PY, _PY_PROBE)
+if _PY_PROBLEM:
+    raise WorkflowError(_PY_PROBLEM)
 # Writes the engine JSONs (also importable: `ec` in the Snakefile). A relative path
 # (a rule param: an absolute one would make every job out of date after a move).
 ENGINE_CONFIG = os.path.relpath(Path(workflow.basedir) / "scripts" / "engine_config.py")
-# The analysis package (analysis/quicksand_analysis), run as a module.
-ANALYSIS = f"PYTHONPATH=analysis${{PYTHONPATH:+:$PYTHONPATH}} {PY} -m quicksand_analysis"
+# The analysis package, run as a module: the installed one when it is this
+# repository's (pip install -e analysis), else this repository's analysis/ put
+# on the jobs' PYTHONPATH (through the environment the jobs inherit, so that
+# the command, a rule param, is the same either way).
+_ANALYSIS_PATH = preflight.analysis_path(_PY_PROBE, Path(workflow.basedir).parent / "analysis")
+if _ANALYSIS_PATH and _ANALYSIS_PATH not in os.environ.get("PYTHONPATH", "").split(os.pathsep):
+    os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (_ANALYSIS_PATH, os.environ.get("PYTHONPATH")) if p)
+ANALYSIS = f"{PY} -m quicksand_analysis"
 
 POROSITY = ec.porosity_map(config["porosities"])  # label -> float, config order
 PATHS = list(config["strain_paths"])  # strain path names, config order
@@ -36,8 +48,10 @@ ONSETS = f"{R}/onsets.csv"
 FIGURES = f"{R}/figures"
 ORDER_OK = f"{R}/onset_order.ok"
 CLAIMS = config["report"]["claims"]
-REPORT_MD = config["report"]["md"]
-REPORT_HTML = config["report"]["html"]
+# The report goes with its results ("{results}" in the config's paths), so
+# that two experiments never write the same report.
+REPORT_MD = config["report"]["md"].replace("{results}", R)
+REPORT_HTML = config["report"]["html"].replace("{results}", R)
 N_PARTICLES = sum(config["particles"]["counts"])
 
 
@@ -71,16 +85,20 @@ def runtime_minutes(steps):
 
 
 def parallel_slots():
-    """Jobs that run side by side: the cores given locally, the job limit on a cluster."""
+    """Jobs that run side by side: the cores given locally, the job limit on a
+    cluster. (A dry run's -j N is its job limit, its cores stay 1 unless --cores.)"""
     try:
-        return workflow.cores or 1
+        cores = workflow.cores or 1
     except WorkflowError:  # (cluster mode has no core count)
         return workflow.nodes
+    nodes = workflow.nodes
+    return max(cores, nodes) if isinstance(nodes, int) else cores
 
 
 def engine_plan(dag, cores):
     """What the engine jobs about to run will cost: their count by rule, their
-    steps, and the engine time at the speed known now."""
+    steps, the engine time at the speed known now, and the disk their files
+    take."""
     jobs = [job for job in dag.needrun_jobs() if "steps" in job.params.keys()]
     if not jobs:
         return "plan: no engine jobs to run"
@@ -91,9 +109,52 @@ def engine_plan(dag, cores):
     ns, source = je.speed(R, ASSUMED_NS)
     engine_seconds = je.seconds(steps, N_PARTICLES, ns)
     kinds = ", ".join(f"{n} {rule}" for rule, n in sorted(by_rule.items()))
+    disk = je.Disk(R)
+    mb = sum(disk.megabytes(*job_files(job)) for job in jobs)
     return (f"plan: {len(jobs)} engine jobs ({kinds}), {steps:,} steps of {N_PARTICLES:,} spheres: "
             f"~{engine_seconds / 60:.1f} min of engine time at {ns:.0f} ns per particle-step ({source}), "
-            f"~{engine_seconds / 60 / max(1, min(cores, len(jobs))):.1f} min with {cores} jobs at a time")
+            f"~{engine_seconds / 60 / max(1, min(cores, len(jobs))):.1f} min with {cores} jobs at a time; "
+            f"disk ~{mb:,.0f} MB in {R}/ ({disk.source})")
+
+
+def job_files(job):
+    """(kind, modelled bytes) of an engine job's output file."""
+    if job.rule.name == "prepare":
+        return "sample", je.sample_bytes(N_PARTICLES)
+    return "run", je.run_bytes(sp.run_json(config, RUN_SPECS[job.wildcards.run]), N_PARTICLES, int(job.params.steps))
+
+
+def plan_in_job_stats():
+    """Print the plan under the job table of a dry run too. Snakemake 7 runs
+    `onstart` only when jobs really start, but prints DAG.stats() for a dry run
+    and a real one alike: the plan is appended to the first table of a DAG.
+    False where this Snakemake has no DAG.stats (onstart prints it then)."""
+    try:
+        from snakemake.dag import DAG
+    except ImportError:
+        return False
+    original = getattr(DAG, "stats", None)
+    if original is None:
+        return False
+    if getattr(original, "quicksand_plan", False):
+        return True
+
+    def stats(self, *args, **kwargs):
+        lines = original(self, *args, **kwargs)
+        if getattr(self, "quicksand_planned", False):
+            return lines
+        self.quicksand_planned = True
+        try:
+            return [*lines, engine_plan(self, parallel_slots())]
+        except Exception as exc:  # (the plan is advice: it never stops the workflow)
+            return [*lines, f"plan: not available ({type(exc).__name__}: {exc})"]
+
+    stats.quicksand_plan = True
+    DAG.stats = stats
+    return True
+
+
+PLAN_IN_JOB_STATS = plan_in_job_stats()
 
 
 def engine_sources():

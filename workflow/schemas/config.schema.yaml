@@ -15,9 +15,12 @@ properties:
     minItems: 1
     items:
       type: number
-      exclusiveMinimum: 0
-      exclusiveMaximum: 1
-      description: a porosity is a fraction strictly between 0 and 1
+      minimum: 0.2
+      maximum: 0.9
+      description: >
+        a porosity is a fraction in the engine's range, 0.2-0.9 (dem prepare's
+        target_porosity); the workflow also checks that the preparation can
+        reach it (about 0.38-0.43 with the default preparation: config/README.md)
 
   strain_paths:
     description: >
@@ -34,14 +37,45 @@ properties:
         - type: array
           minItems: 3
           maxItems: 3
-          items:
+          items: &rate
             type: number
-          description: principal strain rates are exactly three numbers (e1, e2, e3), compression positive, 1/s
+            minimum: -1.0e+3
+            maximum: 1.0e+3
+            description: a strain rate is a number of 1/s, at most 1e3 in size (the engine's range)
+          description: >
+            principal strain rates are exactly three numbers (e1, e2, e3), compression
+            positive, 1/s, summing to zero (undrained: constant volume)
+        - type: object
+          required: [rates]
+          additionalProperties: false
+          properties:
+            rates:
+              type: array
+              minItems: 3
+              maxItems: 3
+              items: *rate
+              description: principal strain rates are exactly three numbers (e1, e2, e3), compression positive, 1/s
+            undrained:
+              type: boolean
+              description: false for rates that change the volume (true, the default, asks that they sum to zero)
+          description: "strain rates that change the volume: {rates: [e1, e2, e3], undrained: false}"
         - type: object
           required: [type]
           properties:
             type: {type: string}
           description: "a named loading, e.g. {type: drained, lateral_stress: 1.0e+5}"
+          # The engine's loadings and their control keys (engine/src/control/*.cpp,
+          # docs/config.md), read by workflow/scripts/engine_config.py; the names
+          # are checked against `dem models --json` when the engine is built
+          # (tests/python/test_workflow_validation.py keeps them equal).
+          # `undrained` is the workflow's own key (see the rates form above).
+          x-loadings:
+            strain_rate: {required: [], keys: {rates: null, undrained: null}}
+            stress: {required: [target], keys: {target: null, servo: &servo [gain, max_rate, integral, stress_tolerance, unbalanced_tolerance, hold_steps, update_every]}}
+            mixed: {required: [], keys: {target: null, rates: null, servo: *servo}}
+            none: {required: [], keys: {}}
+            cyclic_undrained: {required: [csr], keys: {csr: null, rate: null, path: null, max_cycles: null, liquefaction: [double_amplitude, p_ratio, end]}}
+            drained: {required: [lateral_stress], keys: {lateral_stress: null, axial_rate: null, axial_strain: null, servo: *servo}}
 
   eps_dev_end:
     description: deviatoric strain at which every shear run stops
@@ -80,9 +114,10 @@ properties:
             description: output interval in deviatoric strain during the fine start
 
   threads:
-    description: threads per engine job (prepare and shear)
+    description: threads per engine job (prepare and shear), 1-1024 (the engine's range)
     type: integer
     minimum: 1
+    maximum: 1024
     default: 1
 
   seed:
@@ -154,20 +189,26 @@ properties:
     default: results
 
   python:
-    description: Python interpreter that runs the analysis package
+    description: >
+      Python interpreter that runs the analysis package (a name on PATH or a
+      path); it must import numpy, pandas, h5py, matplotlib and yaml, which the
+      workflow checks before any job (docs/install.md)
     type: string
     minLength: 1
-    default: /usr/bin/python3
+    default: python3
 
   report:
-    description: inputs and outputs of the comparison report
+    description: >
+      inputs and outputs of the comparison report; "{results}" in md and html
+      is the results directory, so that each experiment's report stays with
+      its results
     type: object
     additionalProperties: false
     default: {}
     properties:
       claims: {type: string, minLength: 1, default: paper/claims.yaml}
-      md: {type: string, minLength: 1, default: paper/report.md}
-      html: {type: string, minLength: 1, default: paper/report.html}
+      md: {type: string, minLength: 1, default: "{results}/report.md"}
+      html: {type: string, minLength: 1, default: "{results}/report.html"}
 
   build:
     description: how the engine is built

@@ -43,11 +43,13 @@ from __future__ import annotations
 
 import argparse
 import copy
+import difflib
 import hashlib
 import json
 import math
 import os
 import re
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -204,6 +206,9 @@ def _closest(err):
         return err
     kind = {list: "array", dict: "object"}.get(type(err.instance))
     branches = [i for i, choice in enumerate(err.validator_value) if choice.get("type") == kind]
+    if isinstance(err.instance, dict):  # of two mapping forms, the one whose required keys it has
+        having = [i for i in branches if all(k in err.instance for k in err.validator_value[i].get("required", []))]
+        branches = having or branches
     same_kind = [e for e in err.context if e.relative_schema_path and e.relative_schema_path[0] in branches]
     return _closest(jsonschema.exceptions.best_match(same_kind or err.context))
 
@@ -220,8 +225,11 @@ def schema_errors(config: dict, schema: dict | None = None) -> list[str]:
         err = _closest(err)
         hint = err.schema.get("description") if isinstance(err.schema, dict) else None
         msg = err.message
-        if err.validator == "additionalProperties" and err.validator_value is False:
-            msg += " (unknown key)"
+        if err.validator == "additionalProperties" and err.validator_value is False and isinstance(err.instance, dict):
+            known = list((err.schema.get("properties") or {}))
+            for key in sorted(k for k in err.instance if k not in known):
+                lines.append(unknown_key_line(list(err.absolute_path), str(key), known))
+            continue
         if err.validator == "propertyNames":
             hint = err.schema.get("propertyNames", {}).get("description", hint)
         line = f"{_where(err.absolute_path)}: {msg}"
@@ -231,13 +239,222 @@ def schema_errors(config: dict, schema: dict | None = None) -> list[str]:
     return lines
 
 
-def semantic_errors(config: dict) -> list[str]:
-    """Checks a JSON schema cannot express."""
+def unknown_key_line(parent: list, key: str, known: Iterable[str]) -> str:
+    """'report.mdd: unknown key; did you mean 'md'? (the keys here: ...)'."""
+    known = list(known)
+    close = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
+    line = f"{_where([*parent, key])}: unknown key"
+    if close:
+        line += f"; did you mean '{close[0]}'?"
+    return line + f" (the keys {'of ' + _where(parent) if parent else 'at the top level'}: {', '.join(known)})"
+
+
+# ------------------------------------------------------------ the engine's ranges
+
+# The engine's converged porosity-against-compaction-friction curve (its
+# built-in prepare.prior, engine/src/io/config.cpp; a test keeps the two
+# equal): (mu_c, porosity) at 3 600 spheres of the paper's material.
+PRIOR_CURVE = ((0.05, 0.386), (0.10, 0.397), (0.15, 0.405), (0.20, 0.4118), (0.30, 0.4195),
+               (0.40, 0.4245), (0.50, 0.4265))
+FRICTION_MIN, SHEAR_FRICTION, POROSITY_TOLERANCE = 0.05, 0.5, 0.0005  # the engine's defaults
+# How far a sample may land beyond the curve at the ends of the friction range:
+# the scatter of one compaction between seeds (at mu_c 0.05 and 0.5 the
+# default protocol gave 0.3851 and 0.4268 at 3 600 spheres, 0.3826-0.3858 and
+# 0.4288 at 505, against the curve's 0.386 and 0.4265).
+TRIAL_SCATTER = 0.003
+
+
+def _curve_at(curve, mu: float) -> float:
+    """The curve at mu: linear between its points, its end segment's slope below
+    its first point, flat above its last (porosity saturates in mu_c)."""
+    if mu >= curve[-1][0]:
+        return curve[-1][1]
+    k = 1
+    while k + 1 < len(curve) and curve[k][0] < mu:
+        k += 1
+    (m0, n0), (m1, n1) = curve[k - 1], curve[k]
+    return n0 + (mu - m0) * (n1 - n0) / (m1 - m0)
+
+
+def reachable_porosities(config: dict) -> tuple[float, float, str]:
+    """(lowest, highest, why): the target porosities `dem prepare` can reach
+    with the config's preparation settings: the converged curve (prepare.prior,
+    else the engine's) between prepare.friction_min and friction_max (default:
+    the shearing friction) or at a fixed compaction_friction, widened by the
+    calibration's tolerance (prepare.porosity_tolerance) and a trial's scatter.
+    A target within the scatter of an end may still be refused by the engine,
+    after its first trial."""
+    prep = config.get("prepare") or {}
+    material = (config.get("engine") or {}).get("material") or {}
+    curve = sorted(tuple(map(float, row)) for row in prep.get("prior") or PRIOR_CURVE)
+    if prep.get("compaction_friction") is not None:
+        lo_mu = hi_mu = float(prep["compaction_friction"])
+        how = f"prepare.compaction_friction {lo_mu:g}"
+    else:
+        lo_mu = float(prep.get("friction_min", FRICTION_MIN))
+        hi_mu = float(prep.get("friction_max", material.get("friction", SHEAR_FRICTION)))
+        how = f"compaction friction {lo_mu:g}-{hi_mu:g} (prepare.friction_min/friction_max)"
+    margin = float(prep.get("porosity_tolerance", POROSITY_TOLERANCE)) + TRIAL_SCATTER
+    lo, hi = _curve_at(curve, lo_mu) - margin, _curve_at(curve, hi_mu) + margin
+    source = "prepare.prior" if prep.get("prior") else "the engine's porosity-friction curve"
+    return lo, hi, f"{how} on {source}"
+
+
+def engine_models(dem: str | os.PathLike) -> dict | None:
+    """`dem models --json` (name lists by kind), or None when the binary is not
+    built (or fails)."""
+    if not os.access(dem, os.X_OK):
+        return None
+    try:
+        out = subprocess.run([str(dem), "models", "--json"], capture_output=True, text=True, timeout=30, check=True)
+        return {kind: [e["name"] for e in entries] for kind, entries in json.loads(out.stdout).items()}
+    except (OSError, subprocess.SubprocessError, ValueError, KeyError, TypeError):
+        return None
+
+
+def schema_loadings(schema: dict) -> dict:
+    """The schema's table of loadings: name -> {keys: {key: subkeys or None}, required: [...]}."""
+    branches = schema["properties"]["strain_paths"]["additionalProperties"]["oneOf"]
+    return next(b["x-loadings"] for b in branches if "x-loadings" in b)
+
+
+def _suggest(word: str, choices: Iterable[str]) -> str:
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def cell_limits(config: dict) -> tuple[float, float] | None:
+    """(edge of the smallest sample's cubic cell, the engine's interaction
+    range 2 r_max + skin), m, or None when the config does not tell."""
+    particles = config.get("particles") or {}
+    try:
+        d = [float(x) for x in particles["diameters"]]
+        c = [int(x) for x in particles["counts"]]
+        n_min = min(float(p) for p in config["porosities"])
+    except (KeyError, TypeError, ValueError):
+        return None
+    if len(d) != len(c) or not sum(c) or not 0 < n_min < 1:
+        return None
+    solid = sum(k * math.pi * x ** 3 / 6 for x, k in zip(d, c))
+    skin = float(((config.get("engine") or {}).get("neighbor") or {}).get("skin_fraction", 0.1))
+    mean_d = sum(x * k for x, k in zip(d, c)) / sum(c)
+    return (solid / (1 - n_min)) ** (1 / 3), max(d) + skin * mean_d
+
+
+def _rates_errors(where: str, rates, undrained: bool, config: dict | None = None) -> list[str]:
+    """Rates without a deviatoric part never reach the eps_dev stop; an
+    undrained path keeps the volume; the cell must stay wider than twice the
+    interaction range until the stop (the engine's run-end check)."""
+    if not isinstance(rates, list) or len(rates) != 3 or not all(isinstance(r, (int, float)) for r in rates):
+        return []
+    rates = [float(r) for r in rates]
+    shown = "[" + ", ".join(f"{r:g}" for r in rates) + "]"
+    if all(r == 0 for r in rates):
+        return [f"{where}: the rates {shown} are all zero: the run would never reach eps_dev_end; "
+                "give a rate on at least one axis"]
+    total, scale = sum(rates), max(abs(r) for r in rates)
+    if undrained and abs(total) > 1e-9 * scale:
+        return [f"{where}: the rates {shown} sum to {total:g}, not 0: an undrained path keeps the volume "
+                "(e1 + e2 + e3 = 0); for one that does not, write {rates: " + shown + ", undrained: false}"]
+    e1, e2, e3 = rates
+    dev_rate = math.sqrt(((e1 - e2) ** 2 + (e1 - e3) ** 2 + (e2 - e3) ** 2) / 3.0)
+    if dev_rate == 0:
+        return [f"{where}: the rates {shown} are equal on every axis: eps_dev never grows, the run would "
+                "never reach eps_dev_end"]
+    limits = cell_limits(config or {})
+    end = (config or {}).get("eps_dev_end", 0.30)
+    if limits and isinstance(end, (int, float)):
+        edge, reach = limits
+        narrowest = edge * math.exp(-max(rates) * float(end) / dev_rate)
+        if narrowest < 2 * reach:
+            return [f"{where}: the rates {shown} shrink the cell to {narrowest * 1e3:.3g} mm by eps_dev_end "
+                    f"{float(end):g}, below twice the interaction range ({2 * reach * 1e3:.3g} mm): the engine "
+                    "refuses the run; a smaller eps_dev_end or a larger sample"]
+    return []
+
+
+def strain_path_errors(name: str, value, loadings: dict, names: list[str], source: str,
+                       config: dict | None = None) -> list[str]:
+    """A strain path's mistakes the engine would refuse only when its run starts
+    (or never: a run that cannot end)."""
+    where = f"strain_paths.{name}"
+    if isinstance(value, list):
+        return _rates_errors(where, value, True, config)
+    if not isinstance(value, dict):
+        return []
+    if "type" not in value:  # {rates: [...], undrained: false}
+        return _rates_errors(f"{where}.rates", value.get("rates"), value.get("undrained", True) is not False, config)
+    kind = value["type"]
+    if kind not in names:
+        return [f"{where}.type: '{kind}' is not a loading{_suggest(str(kind), names)} "
+                f"(the loadings, {source}: {', '.join(names)})"]
+    spec = loadings.get(kind)
+    if spec is None:  # (a loading the binary has and the schema does not list yet)
+        return []
+    errors = []
+    keys = spec.get("keys") or {}
+    allowed = ["type", *keys]
+    meant = set()  # (a required key misspelt is said once, as the misspelling)
+    for key, sub in value.items():
+        if key not in allowed:
+            meant.update(difflib.get_close_matches(key, allowed, n=1, cutoff=0.6))
+            errors.append(f"{where}.{key}: not a key of the '{kind}' loading{_suggest(key, allowed)} "
+                          f"(its keys: {', '.join(allowed)}; docs/config.md)")
+        elif keys.get(key) and isinstance(sub, dict):
+            for subkey in sub:
+                if subkey not in keys[key]:
+                    errors.append(f"{where}.{key}.{subkey}: not a key of '{key}'{_suggest(subkey, keys[key])} "
+                                  f"(its keys: {', '.join(keys[key])})")
+    for key in spec.get("required") or []:
+        if key not in value and key not in meant:
+            errors.append(f"{where}: the '{kind}' loading needs '{key}' (docs/config.md)")
+    if kind == "none":
+        errors.append(f"{where}: the 'none' loading holds the cell fixed: the run would never reach eps_dev_end")
+    if kind == "strain_rate" and "rates" in value:
+        rates = value["rates"]
+        if isinstance(rates, list) and any(isinstance(r, (int, float)) and abs(r) > 1e3 for r in rates):
+            errors.append(f"{where}.rates: a strain rate is at most 1e3 1/s in size (the engine's range)")
+        errors += _rates_errors(f"{where}.rates", rates, value.get("undrained", True) is not False, config)
+    if "undrained" in value and not isinstance(value["undrained"], bool):
+        errors.append(f"{where}.undrained: true or false")
+    if kind == "drained" and value.get("axial_rate") == 0:
+        errors.append(f"{where}.axial_rate: must not be zero (the run would never end)")
+    return errors
+
+
+def porosity_errors(config: dict) -> list[str]:
+    """Every porosity a sample is prepared at, inside what the preparation reaches."""
+    lo, hi, why = reachable_porosities(config)
+    lists = [("porosities", config.get("porosities"))]
+    for section in ("cyclic", "drained"):
+        lists.append((f"{section}.porosities", (config.get(section) or {}).get("porosities")))
+    lists.append(("studies.sweep", (config.get("studies") or {}).get("sweep")))
+    errors = []
+    for where, values in lists:
+        for i, p in enumerate(values or []):
+            if isinstance(p, (int, float)) and not lo <= p <= hi:
+                errors.append(f"{where}[{i}]: {p:g} is beyond what the preparation can reach: "
+                              f"{lo:.3f}-{hi:.3f} with {why} (docs/physics.md, 'Sample preparation'); "
+                              "a wider prepare.friction_min/friction_max or a measured prepare.prior reaches further")
+    return errors
+
+
+def semantic_errors(config: dict, models: dict | None = None, schema: dict | None = None) -> list[str]:
+    """Checks a JSON schema cannot express. ``models``: `dem models --json`'s
+    names (engine_models()); without them the schema's list of loadings."""
     errors = []
     try:
         porosity_map(config.get("porosities", []))
     except ConfigError as exc:
         errors.append(str(exc))
+    errors += porosity_errors(config)
+    loadings = schema_loadings(load_schema() if schema is None else schema)
+    if models and models.get("control.type"):
+        names, source = models["control.type"], "dem models --json"
+    else:
+        names, source = list(loadings), "the workflow schema's list"
+    for name, value in (config.get("strain_paths") or {}).items():
+        errors += strain_path_errors(name, value, loadings, names, source, config)
     for name in config.get("strain_paths", {}) or {}:
         if name == "prepare":
             errors.append("strain_paths.prepare: 'prepare' is reserved (it names the prepare configs); rename the path")
@@ -259,11 +476,15 @@ def semantic_errors(config: dict) -> list[str]:
     return errors
 
 
-def check_config(config: dict, schema: dict | None = None) -> None:
-    """Raise ConfigError listing every problem, or return quietly."""
+def check_config(config: dict, schema: dict | None = None, models: dict | None = None) -> None:
+    """Raise ConfigError listing every problem (one line when there is one), or
+    return quietly."""
+    schema = load_schema() if schema is None else schema
     errors = schema_errors(config, schema)
     if not errors:
-        errors = semantic_errors(config)
+        errors = semantic_errors(config, models, schema)
+    if len(errors) == 1:
+        raise ConfigError(f"invalid workflow configuration: {errors[0]}")
     if errors:
         raise ConfigError(
             "invalid workflow configuration:\n  - " + "\n  - ".join(errors)
@@ -321,10 +542,16 @@ def prepare_json(config: dict, porosity: float) -> dict:
 
 
 def path_control(value) -> dict:
-    """The engine's control of a strain path: three principal strain rates, or a
-    named loading ({type: ..., its keys}) passed verbatim."""
+    """The engine's control of a strain path: three principal strain rates
+    (``[e1, e2, e3]`` or ``{rates: [...], undrained: false}``), or a named
+    loading ({type: ..., its keys}) passed verbatim. ``undrained`` is the
+    workflow's (the validation's), never the engine's."""
     if isinstance(value, dict):
-        return copy.deepcopy(_plain(value))
+        control = copy.deepcopy(_plain(value))
+        control.pop("undrained", None)
+        if "type" not in control:
+            return {"type": "strain_rate", "rates": [float(x) for x in control["rates"]]}
+        return control
     return {"type": "strain_rate", "rates": [float(x) for x in value]}
 
 

@@ -145,6 +145,95 @@ def seconds(steps: int, particles: int, ns: float) -> float:
     return steps * particles * ns * 1e-9
 
 
+# ----------------------------------------------------------------- disk
+#
+# Bytes of an engine job's file, by the layout of docs/file_formats.md: a
+# sample's state per particle (positions, velocities, forces, its share of the
+# neighbour pairs and their contact history); a run's series rows, its
+# snapshots (particles and contacts) and its final state. The coefficients
+# are those of this engine's files (the paper's and the CI config's: a sample
+# 890 bytes a sphere, a snapshot 80 bytes a sphere and 73 a contact, 1-2
+# contacts a sphere; a series row of 33 columns); where engine files have
+# already been written in the results directory, their sizes against the
+# model correct it (compression, other measurements or contact laws).
+
+SAMPLE_BYTES_PER_PARTICLE = 890.0
+SNAPSHOT_BYTES_PER_PARTICLE = 190.0
+ROW_BYTES = 264.0
+FILE_BYTES = 25e3  # attributes, config text, HDF5's own structures
+
+
+def output_rows(run: dict, steps: int) -> int:
+    """Series rows of a `dem run` JSON (its output schedule against its stop)."""
+    out, stop = run.get("output") or {}, run.get("stop") or {}
+    if "every_steps" in out or "every_strain" not in out or "eps_dev" not in stop:
+        return int(steps / max(1, int(out.get("every_steps", 100)))) + 1
+    end = float(stop["eps_dev"])
+    fine = out.get("fine") or {}
+    until = min(float(fine.get("until_eps_dev", 0.0)), end)
+    rows = until / float(fine["every_strain"]) if until > 0 else 0.0
+    return int(rows + (end - until) / float(out["every_strain"])) + 1
+
+
+def snapshot_count(run: dict) -> int:
+    at = (run.get("snapshots") or {}).get("at_eps_dev") or []
+    end = (run.get("stop") or {}).get("eps_dev")
+    return sum(1 for e in at if end is None or float(e) <= float(end))
+
+
+def sample_bytes(particles: int) -> float:
+    return FILE_BYTES + particles * SAMPLE_BYTES_PER_PARTICLE
+
+
+def run_bytes(run: dict, particles: int, steps: int) -> float:
+    return (sample_bytes(particles) + output_rows(run, steps) * ROW_BYTES
+            + snapshot_count(run) * particles * SNAPSHOT_BYTES_PER_PARTICLE)
+
+
+def _modelled(f) -> tuple[str, float] | None:
+    """(kind, modelled bytes) of an open engine file, from what it holds."""
+    group = f["final"] if "final" in f else f
+    particles = group["particles/radius"].shape[0]
+    if "series" in f:
+        rows = f["series/step"].shape[0]
+        snapshots = len(f["snapshots"]) if "snapshots" in f else 0
+        return "run", (sample_bytes(particles) + rows * ROW_BYTES
+                       + snapshots * particles * SNAPSHOT_BYTES_PER_PARTICLE)
+    return "sample", sample_bytes(particles)
+
+
+class Disk:
+    """The disk an engine job's output takes: the model, times the median
+    ratio of real to modelled size of the newest files of its kind in the
+    results directory (1 without any)."""
+
+    def __init__(self, results: str, newest: int = 6):
+        self.ratio = {}
+        try:
+            import h5py
+        except ImportError:
+            h5py = None
+        files = glob.glob(os.path.join(results, "**", "*.h5"), recursive=True) if h5py else []
+        files = sorted((f for f in files if ".tmp." not in f), key=os.path.getmtime, reverse=True)
+        ratios = {"run": [], "sample": []}
+        for path in files:
+            if all(len(r) >= newest for r in ratios.values()):
+                break
+            try:
+                with h5py.File(path, "r") as f:
+                    kind, modelled = _modelled(f)
+            except (OSError, KeyError, ValueError, TypeError):
+                continue
+            if len(ratios[kind]) < newest:
+                ratios[kind].append(os.path.getsize(path) / modelled)
+        self.ratio = {kind: statistics.median(r) for kind, r in ratios.items() if r}
+        self.source = ("sizes measured on the files written here" if self.ratio else
+                       "estimated from the file layout, no engine file written here yet")
+
+    def megabytes(self, kind: str, modelled: float) -> float:
+        return modelled * self.ratio.get(kind, 1.0) / 1e6
+
+
 def describe(name: str, steps: int, particles: int, ns: float, source: str) -> str:
     return (f"estimate: {name}: {steps:,} steps x {particles:,} spheres x {ns:.0f} ns = "
             f"{seconds(steps, particles, ns):,.0f} s of engine time ({source})")
