@@ -17,9 +17,15 @@ File stems (``figure_plan``), each written as ``STEM.png`` and ``STEM.pdf``:
 Figures of a paper path are made only when runs of that path exist; fig7 is
 always made. A stress figure whose dense samples reach many times the
 initial p' gets a second panel at the scale of the initial p' (the loose
-samples' paths). ``figures.json`` (written last) lists what was made. Stresses
-are plotted in kPa; curves are the raw series (no smoothing); colours are by
-porosity and consistent across all figures.
+samples' paths), and its first panel's stress axes turn logarithmic above a
+tenth of p'_0, so that every porosity reads there too. An RF figure has a
+second panel on a logarithmic strain axis, where the RF < 1 onsets (3e-6 to
+3e-4 in the paper's runs, the first pixel of a linear axis) are read; each
+curve's onset (``onsets.rf_summary``, the onset table's) is marked on it.
+Figure 7's panels are logarithmic in strain throughout. ``figures.json``
+(written last) lists what was made. Stresses are plotted in kPa; curves are
+the raw series (no smoothing); colours and line styles are by porosity and
+consistent across all figures (Figure 7: line style by path).
 """
 
 import dataclasses
@@ -36,6 +42,8 @@ import numpy as np  # noqa: E402
 
 from .atomic import atomic_path, write_text  # noqa: E402
 from .io import path_sort_key, porosity_label  # noqa: E402
+from .onsets import RF_THRESHOLD  # noqa: E402
+from .smoothing import DEFAULT_WINDOW  # noqa: E402
 
 KPA = 1e-3
 FORMATS = ("png", "pdf")
@@ -56,6 +64,12 @@ PAPER_NUMBERS = {("stress_path", "UTC"): 1, ("stress_path", "UPS"): 2,
 COMPARISON_STEM = "fig7_rf_comparison"
 PATH_STYLES = {"UTC": "-", "UPS": "--"}
 OTHER_STYLES = (":", "-.", (0, (5, 1, 1, 1, 1, 1)))
+POROSITY_STYLES = ("-", (0, (6, 2)), (0, (1, 1.5)), (0, (6, 1.5, 1, 1.5)), (0, (3, 1.5)),
+                   (0, (6, 1.5, 1, 1.5, 1, 1.5)), (0, (10, 2)))
+"""Line styles by porosity (loosest first), so that neighbouring porosities
+differ in more than a shade of colour (and in print)."""
+ONSET_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+PATH_MARKERS = {"UTC": "o", "UPS": "s"}
 
 STYLE = {"font.size": 11, "axes.titlesize": 12, "legend.fontsize": 9,
          "lines.linewidth": 1.4, "axes.grid": True, "grid.alpha": 0.3}
@@ -102,10 +116,41 @@ def porosity_colors(porosities):
     return {n: cmap(s) for n, s in zip(values, shades)}
 
 
+def porosity_styles(porosities):
+    """Porosity -> (line style, onset marker), loosest first, the same in every figure."""
+    values = sorted(set(porosities), reverse=True)
+    return {n: (POROSITY_STYLES[k % len(POROSITY_STYLES)], ONSET_MARKERS[k % len(ONSET_MARKERS)])
+            for k, n in enumerate(values)}
+
+
 def path_styles(paths):
     other = iter(OTHER_STYLES * (1 + len(paths)))
     return {p: PATH_STYLES.get(p.upper()) or next(other)
             for p in sorted(set(paths), key=path_sort_key)}
+
+
+def rf_onset(run, window=DEFAULT_WINDOW):
+    """A run's RF < 1 onset (eps_dev), as the onset table has it; None if none."""
+    from .summary import analyze_run
+
+    try:
+        return analyze_run(run, window).rf.onset_eps_dev
+    except Exception:  # (a run the analysis refuses is drawn without its onset)
+        return None
+
+
+def _log_strain_limits(runs):
+    """x limits of a log-strain axis: the first positive output to the end."""
+    firsts, ends = [], []
+    for run in runs:
+        x = run.data["eps_dev"].to_numpy(dtype=float)
+        positive = x[np.isfinite(x) & (x > 0)]
+        if positive.size:
+            firsts.append(positive.min())
+            ends.append(positive.max())
+    if not firsts:
+        return None
+    return min(firsts) / 1.5, max(ends) * 1.05
 
 
 def _curve(run, kind):
@@ -138,30 +183,64 @@ def _zoom_span(kind, runs):
     return span if p0 > 0 and top > ZOOM_WHEN * span else None
 
 
-def _plot_path(spec, runs, colors):
+def _plot_path(spec, runs, colors, window=DEFAULT_WINDOW):
     title, xlabel, ylabel = KINDS[spec.kind]
     mine = sorted((r for r in runs if r.meta.path == spec.path), key=lambda r: -r.meta.porosity)
+    styles = porosity_styles([r.meta.porosity for r in runs])
     span = _zoom_span(spec.kind, mine)
-    if span is None:
+    rf = spec.kind == "redundancy_factor"
+    logx = _log_strain_limits(mine) if rf else None
+    if span is None and logx is None:
         fig, ax = plt.subplots(figsize=FIGSIZE, constrained_layout=True)
         axes = [ax]
     else:
         # The dense samples reach MPa; the loose ones' paths, tens of kPa,
-        # get a panel of their own at the scale of the initial p'.
+        # get a panel of their own at the scale of the initial p'. RF's
+        # onsets lie within eps_dev 1e-3: a panel on a log strain axis.
         fig, axes = plt.subplots(1, 2, figsize=(2 * FIGSIZE[0], FIGSIZE[1]), constrained_layout=True)
-    for ax in axes:
+    onsets = {id(run): rf_onset(run, window) for run in mine} if rf else {}
+    for k, ax in enumerate(axes):
+        on_log = logx is not None and k == 1
         for run in mine:
             x, y = _curve(run, spec.kind)
-            ax.plot(x, y, color=colors[run.meta.porosity], label=porosity_label(run.meta.porosity))
-        if spec.kind == "redundancy_factor":
+            if on_log:  # (a log axis would clip eps_dev = 0 to its edge: a flat stretch that is not there)
+                x, y = x[x > 0], y[x > 0]
+            n = run.meta.porosity
+            line, marker = styles[n]
+            onset = onsets.get(id(run))
+            label = porosity_label(n)
+            if onset is not None and onset <= float(run.data["eps_dev"].iloc[0]):
+                label += ", RF < 1 from the start"
+            ax.plot(x, y, color=colors[n], linestyle=line, label=label)
+            if onset is not None:
+                # (an onset at the first output, eps_dev 0, is drawn at the log axis' left edge)
+                at = max(onset, logx[0]) if on_log else onset
+                ax.plot([at], [RF_THRESHOLD], linestyle="none", marker=marker, markersize=7,
+                        markerfacecolor=colors[n], markeredgecolor="black", markeredgewidth=0.8,
+                        zorder=5, clip_on=False, gid=f"onset {spec.path} {n!r}")
+        if rf:
             _rf_line(ax)
         else:
             ax.set_ylim(bottom=0)
         ax.set_xlim(left=0)
         ax.set(title=title.format(path=spec.path), xlabel=xlabel, ylabel=ylabel)
-    axes[0].legend(title="porosity", loc="best")
-    if span is not None:
-        zoom = axes[1]
+    axes[0].legend(title="porosity" + (" (markers: RF < 1 onset)" if onsets else ""), loc="best")
+    if logx is not None:
+        log = axes[1]
+        log.set_xscale("log")
+        log.set_xlim(*logx)
+        log.set_xlabel(xlabel + ", log scale")
+        log.set_title(f"{title.format(path=spec.path)}: the RF < 1 onsets")
+    elif span is not None:
+        full, zoom = axes
+        # Logarithmic above a tenth of p'_0: every porosity's path reads at full scale.
+        p0 = span / ZOOM_STRESS
+        full.set_yscale("symlog", linthresh=0.1 * p0, linscale=0.5)
+        full.set_ylim(bottom=0)
+        if spec.kind == "stress_path":
+            full.set_xscale("symlog", linthresh=0.1 * p0, linscale=0.5)
+            full.set_xlim(left=0)
+        full.set_title(f"{title.format(path=spec.path)} (log above {0.1 * p0:.0f} kPa)")
         zoom.set_ylim(0, span)
         if spec.kind == "stress_path":
             zoom.set_xlim(0, span)
@@ -174,12 +253,17 @@ def _plot_path(spec, runs, colors):
     return fig
 
 
-def _plot_comparison(runs, colors):
+def _plot_comparison(runs, colors, window=DEFAULT_WINDOW):
     samples = {}
     for r in runs:                        # one panel per sample, as labelled in legends
         samples.setdefault(porosity_label(r.meta.porosity), []).append(r)
     porosities = sorted(samples, reverse=True)
     styles = path_styles([r.meta.path for r in runs])
+    markers = {p: PATH_MARKERS.get(p.upper(), ONSET_MARKERS[(k + 2) % len(ONSET_MARKERS)])
+               for k, p in enumerate(styles)}
+    # Later paths' onset markers smaller, so that an onset shared by two paths shows both.
+    sizes = {p: max(4.0, 8.0 - 2.5 * k) for k, p in enumerate(styles)}
+    logx = _log_strain_limits(runs)
     ncols = min(3, len(porosities))
     nrows = math.ceil(len(porosities) / ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.4 * nrows + 0.6),
@@ -187,19 +271,31 @@ def _plot_comparison(runs, colors):
     for ax, label in zip(axes.flat, porosities):
         for run in sorted(samples[label], key=lambda r: path_sort_key(r.meta.path)):
             x, y = _curve(run, "redundancy_factor")
+            if logx is not None:
+                x, y = x[x > 0], y[x > 0]
             ax.plot(x, y, color=colors[run.meta.porosity], linestyle=styles[run.meta.path],
                     label=run.meta.path)
+            onset = rf_onset(run, window)
+            if onset is not None:
+                ax.plot([max(onset, logx[0]) if logx else onset], [RF_THRESHOLD], linestyle="none",
+                        marker=markers[run.meta.path], clip_on=False,
+                        markersize=sizes[run.meta.path], markerfacecolor=colors[run.meta.porosity], markeredgecolor="black",
+                        markeredgewidth=0.8, zorder=5, gid=f"onset {run.meta.path} {run.meta.porosity!r}")
         _rf_line(ax)
         ax.set_title(label)
         ax.legend(loc="best")
     for ax in axes[-1, :]:
-        ax.set_xlabel("eps_dev (-)")
+        ax.set_xlabel("eps_dev (-), log scale")
     for ax in axes[:, 0]:
         ax.set_ylabel("RF (-)")
     for ax in list(axes.flat)[len(porosities):]:
         ax.set_visible(False)
-    axes[0, 0].set_xlim(left=0)
-    fig.suptitle("Redundancy factor: " + " vs ".join(styles))
+    if logx is not None:
+        axes[0, 0].set_xscale("log")
+        axes[0, 0].set_xlim(*logx)
+    else:
+        axes[0, 0].set_xlim(left=0)
+    fig.suptitle("Redundancy factor: " + " vs ".join(styles) + " (markers: RF < 1 onsets)")
     return fig
 
 

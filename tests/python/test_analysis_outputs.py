@@ -152,8 +152,9 @@ def test_runs_are_read_in_paper_order(small_set):
 def test_stress_figures_get_a_zoom_panel_when_the_dense_paths_dwarf_the_loose(tmp_path):
     """When the densest path reaches many times p'_0 (as the real dense samples'
     MPa), Figures 1-4 get a second panel at the scale of p'_0 where the loose
-    samples' paths are read; RF figures never do, nor does a set whose paths
-    all read at full scale (the paper-like set)."""
+    samples' paths are read, and their first panel's stress axes turn
+    logarithmic; a set whose paths all read at full scale (the paper-like
+    set) does not. (RF figures always have two: linear and log strain.)"""
     import matplotlib.pyplot as plt
 
     from quicksand_analysis import figures
@@ -169,8 +170,9 @@ def test_stress_figures_get_a_zoom_panel_when_the_dense_paths_dwarf_the_loose(tm
         colors = figures.porosity_colors([r.meta.porosity for r in runs])
         for kind in ("stress_path", "deviatoric_stress", "redundancy_factor"):
             fig = figures._plot_path(figures.FigureSpec("x", kind, "UTC", ""), runs, colors)
-            panels = 2 if zoomed and kind != "redundancy_factor" else 1
+            panels = 2 if zoomed or kind == "redundancy_factor" else 1
             assert len(fig.axes) == panels, (directory, kind)
-            if panels == 2:
+            if panels == 2 and kind != "redundancy_factor":
                 assert fig.axes[1].get_ylim()[1] == pytest.approx(2.0 * S.P0 / 1e3, rel=0.01)
+                assert fig.axes[0].get_yscale() == "symlog"
             plt.close(fig)
