@@ -2,7 +2,7 @@
 
 Subcommands::
 
-  onsets RUN.h5 [RUN.h5 ...] -o onsets.csv [--smooth 2e-4]
+  onsets RUN.h5 [RUN.h5 ...] -o onsets.csv [--intervals rf_intervals.csv] [--smooth 2e-4]
   figures RUN.h5 [RUN.h5 ...] --outdir DIR
   report RUN.h5 [RUN.h5 ...] [--onsets onsets.csv] --claims paper/claims.yaml
          --figures DIR --md paper/report.md --html paper/report.html [--smooth W]
@@ -52,10 +52,12 @@ def _window(text):
 def cmd_onsets(args):
     from .atomic import write_text
     from .io import read_runs
-    from .summary import analysis_table, analyze_runs, table_to_csv
+    from .summary import analysis_table, analyze_runs, intervals_table, table_to_csv
 
-    table = analysis_table(analyze_runs(read_runs(args.runs), args.smooth))
-    write_text(args.output, table_to_csv(table))
+    analyses = analyze_runs(read_runs(args.runs), args.smooth)
+    intervals = args.intervals or os.path.join(os.path.dirname(args.output), "rf_intervals.csv")
+    write_text(intervals, table_to_csv(intervals_table(analyses)))
+    write_text(args.output, table_to_csv(analysis_table(analyses)))
     return 0
 
 
@@ -248,6 +250,8 @@ def build_parser():
     p = sub.add_parser("onsets", help="RF<1 onsets and classes of runs -> CSV")
     p.add_argument("runs", nargs="+", metavar="RUN.h5")
     p.add_argument("-o", "--output", required=True, metavar="onsets.csv")
+    p.add_argument("--intervals", metavar="rf_intervals.csv",
+                   help="the RF < 1 intervals, one row each (default: rf_intervals.csv beside -o)")
     p.add_argument("--smooth", type=_window, default=DEFAULT_WINDOW, metavar="W",
                    help=f"moving-average width in eps_dev (default {DEFAULT_WINDOW:g}; 0 = raw)")
     p.set_defaults(func=cmd_onsets)

@@ -108,6 +108,27 @@ def table_to_csv(table):
     return table.to_csv(index=False)
 
 
+INTERVAL_COLUMNS = ("run", "porosity", "path", "start", "end")
+"""rf_intervals.csv columns: one row per eps_dev interval where the smoothed
+RF is below 1 (the onset table's rf_below_intervals, one row each); ``run``
+is the run file's name without .h5; a run that never goes below 1 has no row;
+an interval still open when the run ends has ``end`` = the run's last eps_dev."""
+
+
+def intervals_table(analyses):
+    """The RF < 1 intervals, long: one row per interval, columns ``INTERVAL_COLUMNS``,
+    in the onset table's run order."""
+    import os
+
+    rows = []
+    for a in analyses:
+        run = os.path.splitext(os.path.basename(a.meta.file))[0]
+        for start, end in a.rf.intervals:
+            rows.append({"run": run, "porosity": a.meta.porosity, "path": a.meta.path,
+                         "start": start, "end": end})
+    return pd.DataFrame(rows, columns=list(INTERVAL_COLUMNS))
+
+
 REQUIRED_TABLE_COLUMNS = ("path", "porosity", "onset_eps_dev")
 
 

@@ -393,6 +393,7 @@ opt = lambda name: args[args.index(name) + 1]
 cmd = args[0]
 if cmd == "onsets":
     open(opt("-o"), "w").write("run,eps_dev_onset\n")
+    open(opt("--intervals"), "w").write("run,porosity,path,start,end\n")
 elif cmd == "figures":
     os.makedirs(opt("--outdir"), exist_ok=True)
     open(os.path.join(opt("--outdir"), "fig1.png"), "w").write("png")
@@ -429,13 +430,13 @@ def test_end_to_end_with_stand_in_engine(tmp_path):
     assert len(runs) == 4
     assert "run results/ci/configs/UTC_n0.390.json --sample results/ci/samples/n0.390.h5 " \
            "-o results/ci/runs/UTC_n0.390.h5 --threads 1 --resume-if-matching" in runs
-    for f in ("onsets.csv", "figures/fig1.png", "onset_order.ok", "report.md", "report.html",
+    for f in ("onsets.csv", "rf_intervals.csv", "figures/fig1.png", "onset_order.ok", "report.md", "report.html",
               "logs/shear/UPS_n0.390.log", "logs/prepare/n0.410.log", "logs/analysis/report.log"):
         assert (R / f).exists(), f
     assert "onset order as in the paper" in (R / "onset_order.ok").read_text()
     analysis = (wd / "analysis_calls.txt").read_text()
     run_list = " ".join(f"results/ci/runs/{path}_n{p}.h5" for path in ("UTC", "UPS") for p in ("0.410", "0.390"))
-    assert f"onsets {run_list} -o results/ci/onsets.csv" in analysis
+    assert f"onsets {run_list} -o results/ci/onsets.csv --intervals results/ci/rf_intervals.csv" in analysis
     assert f"figures {run_list} --outdir results/ci/figures" in analysis
     assert "check-order results/ci/onsets.csv" in analysis
     assert (f"report {run_list} --onsets results/ci/onsets.csv --claims paper/claims.yaml "

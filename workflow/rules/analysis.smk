@@ -8,7 +8,8 @@ rule onsets:
     params:
         analysis=ANALYSIS,
     output:
-        ONSETS,
+        onsets=ONSETS,
+        intervals=RF_INTERVALS,
     log:
         f"{R}/logs/analysis/onsets.log",
     threads: 1
@@ -16,9 +17,9 @@ rule onsets:
         mem_mb=4000,
         runtime=30,
     message:
-        f"Finding the RF < 1 onsets of {len(RUNS)} runs -> {{output}}"
+        f"Finding the RF < 1 onsets of {len(RUNS)} runs -> {{output.onsets}}, {{output.intervals}}"
     shell:
-        "{params.analysis} onsets {input.runs} -o {output} > {log} 2>&1"
+        "{params.analysis} onsets {input.runs} -o {output.onsets} --intervals {output.intervals} > {log} 2>&1"
 
 
 rule figures:

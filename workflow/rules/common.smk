@@ -45,6 +45,7 @@ SAMPLES = [f"{R}/samples/{name}.h5" for name in dict.fromkeys(r.sample.name for 
 RUNS = [f"{R}/runs/{r.name}.h5" for r in BASE_RUNS]
 S = f"{R}/studies"  # the studies' and the cyclic and drained tests' outputs
 ONSETS = f"{R}/onsets.csv"
+RF_INTERVALS = f"{R}/rf_intervals.csv"  # (the RF < 1 intervals, one row each)
 FIGURES = f"{R}/figures"
 ORDER_OK = f"{R}/onset_order.ok"
 CLAIMS = config["report"]["claims"]
