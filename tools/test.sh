@@ -7,6 +7,9 @@
 # which must give the same results.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Debian's interpreter (tools/setup.sh installs its packages) is the workflow's
+# `python: python3`, whatever else comes first on PATH (a pyenv python3).
+export PATH="/usr/bin:$PATH"
 bash tools/setup.sh slurm-wlm munge
 bash tools/build.sh
 (cd build && ctest --output-on-failure -j2)
@@ -23,7 +26,7 @@ fi
 # Every study, small (two conditions each, replicate sets of two), and the
 # cyclic and drained tests: each study's claims matrix must hold every claim
 # under every condition, each test its report, and the report over them all.
-snakemake -j2 --configfile config/ci.yaml --quiet -- studies
+snakemake studies -j2 --configfile config/ci.yaml --quiet
 /usr/bin/python3 - <<'EOF'
 import csv, glob, json
 claims = 10
