@@ -82,9 +82,11 @@ System make_gas(const std::vector<double>& radii, double gas_porosity, const Eng
   }
   s.particles.resize_with_radii(sorted_radii, s.material);
   s.particles.s = std::move(sorted_s);
+  s.timestep = engine.timestep;
   s.dt = engine.timestep.resolve(s.material, s.particles.min_radius());
   s.neighbors.skin = engine.neighbor.skin(s.particles);
   s.initialize();
+  if (s.timestep.adaptive()) s.adapt_time_step();
   return s;
 }
 

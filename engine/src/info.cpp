@@ -4,8 +4,11 @@
 #include <filesystem>
 #include <string>
 
+#include "quicksand/io/config.hpp"
 #include "quicksand/io/hdf5.hpp"
+#include "quicksand/io/sample.hpp"
 #include "quicksand/printable.hpp"
+#include "quicksand/timestep.hpp"
 
 namespace qs {
 
@@ -27,6 +30,24 @@ void print_state(hid_t g, const char* indent) {
   }
   if (h5::has_attr(g, "tangential_law"))
     std::printf("%stangential law: %s\n", indent, printable(h5::read_attr_string(g, "tangential_law")).c_str());
+}
+
+// What the state's contacts allow (timestep.method "stiffness"), beside the
+// Rayleigh time its material gives: how far a fixed fraction of T_R is from
+// the packing's own limit.
+void print_time_steps(const std::string& path, const std::string& config_text, bool is_run) {
+  EngineSettings engine;
+  try {
+    engine = is_run ? read_run_config_text(config_text).engine : read_prepare_config_text(config_text).engine;
+  } catch (const Error&) {
+    return;  // (a config this engine cannot read: nothing to say)
+  }
+  const System s = load_sample(path, engine);
+  const double t_r = rayleigh_time(s.material, s.particles.min_radius());
+  const StiffnessLimit limit = stiffness_limit(s);
+  std::printf("time step: Rayleigh time T_R %.4g s; the contacts' limit %.4g s = %.3f T_R (particle %zu, %s)\n",
+              t_r, limit.dt_limit, limit.dt_limit / t_r, limit.particle,
+              limit.rotational ? "rotation" : "translation");
 }
 
 }  // namespace
@@ -69,7 +90,11 @@ int info_command(const std::string& path) {
       for (std::size_t k = 0; k < n; ++k) std::printf("  %.4f -> %.5f\n", mu[k], por[k]);
     }
   }
-  if (h5::has_attr(f, "config")) std::printf("config: %s\n", printable(h5::read_attr_string(f, "config")).c_str());
+  if (h5::has_attr(f, "config")) {
+    const std::string config = h5::read_attr_string(f, "config");
+    print_time_steps(path, config, is_run);
+    std::printf("config: %s\n", printable(config).c_str());
+  }
   return 0;
 }
 

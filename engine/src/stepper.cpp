@@ -43,9 +43,10 @@ void Stepper::advance(System& s, Control& control, bool measured) {
   // moved since the list was built and since its candidates were chosen.
   Cell& cell = s.cell;
   NeighborList& neighbors = s.neighbors;
+  if (s.time_step_due(s.step)) s.adapt_time_step();
   const double dt = s.dt;
   const Mat3 h_inv = cell.h_inverse();
-  const bool complete = measured || control.reads_state_next();
+  const bool complete = measured || control.reads_state_next() || s.time_step_due(s.step + 1);
   control.apply(s);
   Particles& p = s.particles;
   const std::size_t n = p.size();

@@ -15,6 +15,7 @@
 #include "quicksand/neighbor_list.hpp"
 #include "quicksand/particles.hpp"
 #include "quicksand/stepper.hpp"
+#include "quicksand/timestep.hpp"
 
 namespace qs {
 
@@ -38,6 +39,15 @@ class System {
   double dt = 0.0;
   std::uint64_t step = 0;
   double time = 0.0;
+  // How dt is chosen. An adaptive method's dt is recomputed by the stepper
+  // from the contacts at every multiple of its interval (the step before
+  // one is advanced complete).
+  TimestepSettings timestep;
+  bool time_step_due(std::uint64_t at_step) const {
+    return timestep.adaptive() && at_step % static_cast<std::uint64_t>(timestep.stiffness.every_steps) == 0;
+  }
+  // dt for the current contacts (adaptive method; a complete state).
+  void adapt_time_step() { dt = stiffness_time_step(*this, timestep.stiffness); }
 
   // Unless the full state (list and forces) was restored: build the
   // neighbour list and evaluate the forces of the initial state without

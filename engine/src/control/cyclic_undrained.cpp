@@ -31,7 +31,7 @@ CyclicUndrained::Settings CyclicUndrained::read(JsonReader& keys) {
 }
 
 CyclicUndrained::CyclicUndrained(const Settings& s, const LoadingStart& start)
-    : s_(s), h_start_(start.h_start), start_step_(start.start_step) {
+    : s_(s), h_start_(start.h_start), start_step_(start.start_step), dt_(start.state.dt) {
   pattern_ = s.plane_strain ? std::array<double, 3>{1.0, 0.0, -1.0} : std::array<double, 3>{1.0, -0.5, -0.5};
   p0_ = mean_contact_stress(start.state);
   q_cyc_ = 2.0 * s.csr * p0_;
@@ -71,9 +71,15 @@ void CyclicUndrained::after_step(const System& system) {
 
 void CyclicUndrained::apply(System& system) {
   // The cell from the net axial strain, exact in the step count (the volume
-  // stays constant to round-off over any number of cycles).
+  // stays constant to round-off over any number of cycles); a new step size
+  // (timestep.method "stiffness") starts counting anew.
+  if (system.dt != dt_) {
+    strain_before_ += static_cast<double>(net_steps_) * s_.rate * dt_;
+    net_steps_ = 0;
+    dt_ = system.dt;
+  }
   net_steps_ += direction_;
-  const double e = static_cast<double>(net_steps_) * s_.rate * system.dt;
+  const double e = strain_before_ + static_cast<double>(net_steps_) * s_.rate * dt_;
   Mat3 L = Mat3::Zero(), stretch = Mat3::Zero();
   for (int a = 0; a < 3; ++a) {
     L(a, a) = -direction_ * s_.rate * pattern_[a];
@@ -94,6 +100,8 @@ void CyclicUndrained::save(hid_t group) const {
   h5::write_attr(group, "q_cyc", q_cyc_);
   h5::write_attr(group, "direction", static_cast<std::int64_t>(direction_));
   h5::write_attr(group, "net_steps", static_cast<std::int64_t>(net_steps_));
+  h5::write_attr(group, "net_steps_dt", dt_);
+  h5::write_attr(group, "strain_before", strain_before_);
   h5::write_attr(group, "reversals", static_cast<std::int64_t>(reversals_));
   const double range[4] = {half_min_, half_max_, previous_min_, previous_max_};
   h5::write_doubles(group, "axial_ranges", range, {4});
@@ -108,6 +116,10 @@ void CyclicUndrained::restore(hid_t group) {
   q_cyc_ = h5::read_attr_double(group, "q_cyc");
   direction_ = h5::read_attr_int(group, "direction") > 0 ? 1 : -1;
   net_steps_ = h5::read_attr_int(group, "net_steps");
+  if (h5::has_attr(group, "net_steps_dt")) {  // (absent: a checkpoint from before variable steps)
+    dt_ = h5::read_attr_double(group, "net_steps_dt");
+    strain_before_ = h5::read_attr_double(group, "strain_before");
+  }
   reversals_ = static_cast<int>(h5::read_attr_int(group, "reversals"));
   const auto range = h5::read_doubles(group, "axial_ranges", {4});
   half_min_ = range[0];

@@ -38,10 +38,6 @@ const std::vector<std::pair<double, double>>& PrepareSettings::prior_curve() con
   return prior.empty() ? measured : prior;
 }
 
-double TimestepSettings::resolve(const Material& m, double min_radius) const {
-  return dt ? *dt : rayleigh_fraction * rayleigh_time(m, min_radius);
-}
-
 void EngineSettings::read(JsonReader& r) {
   {
     JsonReader m = r.object("material");
@@ -61,9 +57,7 @@ void EngineSettings::read(JsonReader& r) {
   }
   {
     JsonReader t = r.object("timestep");
-    if (t.has("dt") && t.has("rayleigh_fraction")) t.fail("dt", "and 'rayleigh_fraction' are exclusive");
-    timestep.rayleigh_fraction = t.number("rayleigh_fraction", timestep.rayleigh_fraction, 1e-6, 1.0);
-    timestep.dt = t.optional_number("dt", 1e-300, kHuge);
+    timestep.read(t);
     t.finish();
   }
   {

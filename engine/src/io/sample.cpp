@@ -318,6 +318,7 @@ System load_sample(const std::string& path, const EngineSettings& engine, bool v
     h5::Handle group = is_run ? h5::open_group(file, "final") : h5::Handle();
     const hid_t where = is_run ? group.id() : file.id();
     const bool full = read_state(where, s);
+    s.timestep = engine.timestep;
     s.dt = engine.timestep.resolve(s.material, s.particles.min_radius());
     const double skin = engine.neighbor.skin(s.particles);
     // A saved list with the same skin continues exactly; otherwise rebuild
@@ -325,6 +326,7 @@ System load_sample(const std::string& path, const EngineSettings& engine, bool v
     const bool exact = full && s.neighbors.skin == skin;
     s.neighbors.skin = skin;
     s.initialize(exact);
+    if (s.timestep.adaptive()) s.adapt_time_step();
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }

@@ -14,6 +14,7 @@ void Series::append(const Observables& o, const std::vector<double>& extra_value
   for (std::size_t k = 0; k < extra.size(); ++k) extra[k].push_back(extra_values[k]);
   step.push_back(static_cast<std::int64_t>(o.step));
   time.push_back(o.time);
+  dt.push_back(o.dt);
   strain.push_back(o.strain);
   stress.push_back(o.stress);
   p.push_back(o.p);

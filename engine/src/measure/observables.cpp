@@ -30,6 +30,7 @@ Observables observe(const System& s, const Mat3& h_reference) {
   Observables o;
   o.step = s.step;
   o.time = s.time;
+  o.dt = s.dt;
   o.strain = log_strain(s.cell.h(), h_reference);
   o.eps_dev = deviatoric_strain(o.strain);
   o.eps_vol = volumetric_strain(o.strain);

@@ -68,7 +68,9 @@ class CyclicUndrained final : public Control {
   std::uint64_t start_step_;
   double p0_ = 0.0, q_cyc_ = 0.0;
   int direction_ = 1;            // +1: compressing axially, -1: extending
-  std::int64_t net_steps_ = 0;   // steps compressing minus steps extending
+  std::int64_t net_steps_ = 0;   // steps compressing minus steps extending, at step size dt_
+  double dt_;                    // the step size since the last change
+  double strain_before_ = 0.0;   // the net axial strain before it
   int reversals_ = 0;
   // Axial strain range of the current and the previous half cycle.
   double half_min_ = 0.0, half_max_ = 0.0, previous_min_ = 0.0, previous_max_ = 0.0;

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "quicksand/control/control.hpp"
+#include "quicksand/control/elapsed_time.hpp"
 #include "quicksand/control/loading_start.hpp"
 
 namespace qs {
@@ -23,20 +24,23 @@ class StrainRateControl final : public Control {
   };
   static Settings read(JsonReader& keys);
 
-  StrainRateControl(const Vec3& rates, const Mat3& h_start, std::uint64_t start_step);
+  // dt: the step size at the start (0: that of the first step).
+  StrainRateControl(const Vec3& rates, const Mat3& h_start, std::uint64_t start_step, double dt = 0.0);
   StrainRateControl(const Settings& s, const LoadingStart& start);
   void apply(System& system) override;
   bool reads_state_next() const override { return false; }
   bool keeps_volume() const override;
   std::optional<Mat3> next_cell(const System& system) const override;
   std::string describe() const override;
+  void save(hid_t group) const override { elapsed_.save(group, "elapsed"); }
+  void restore(hid_t group) override { elapsed_.restore(group, "elapsed"); }
   const Vec3& rates() const { return rates_; }
 
  private:
-  Mat3 cell_at(std::uint64_t step_after, double dt) const;
+  Mat3 cell_at(double t) const;
   Vec3 rates_;
   Mat3 h_start_;
-  std::uint64_t start_step_;
+  ElapsedTime elapsed_;
 };
 
 }  // namespace qs

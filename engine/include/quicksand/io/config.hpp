@@ -13,16 +13,11 @@
 #include "quicksand/control/stress_servo.hpp"
 #include "quicksand/material.hpp"
 #include "quicksand/system.hpp"
+#include "quicksand/timestep.hpp"
 
 namespace qs {
 
 class JsonReader;
-
-struct TimestepSettings {
-  double rayleigh_fraction = 0.2;
-  std::optional<double> dt;  // seconds; overrides the fraction
-  double resolve(const Material& m, double min_radius) const;
-};
 
 struct NeighborSettings {
   double skin_fraction = 0.1;  // skin as a fraction of the mean particle diameter

@@ -12,7 +12,7 @@ namespace qs {
 
 struct Series {
   std::vector<std::int64_t> step, contacts, sliding;
-  std::vector<double> time, p, q, eps_dev, eps_vol, porosity, Z, Z_mech, f_sliding, RF, RF_mech,
+  std::vector<double> time, dt, p, q, eps_dev, eps_vol, porosity, Z, Z_mech, f_sliding, RF, RF_mech,
       kinetic_energy, unbalanced_force, inertial_number;
   std::vector<Vec3> strain;
   std::vector<Mat3> stress;

@@ -12,6 +12,7 @@ class System;
 struct Observables {
   std::uint64_t step = 0;
   double time = 0.0;
+  double dt = 0.0;  // the step size there
   Vec3 strain = Vec3::Zero();
   Mat3 stress = Mat3::Zero();
   double p = 0.0, q = 0.0, eps_dev = 0.0, eps_vol = 0.0, porosity = 0.0;
