@@ -14,7 +14,7 @@ case "$SECS" in '' | *[!0-9]*) echo "fuzz: SECONDS must be a whole number, got '
 bash tools/setup.sh clang libclang-rt-14-dev
 
 BUILD=build-fuzz
-TARGETS=(fuzz_run_config fuzz_prepare_config fuzz_sample_reader)
+TARGETS=(fuzz_run_config fuzz_prepare_config fuzz_sample_reader fuzz_checkpoint_reader)
 log="$BUILD.log"
 CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DQUICKSAND_FUZZ=ON -DQUICKSAND_BUILD_TESTS=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo > "$log" 2>&1 || { cat "$log"; exit 1; }
@@ -29,6 +29,7 @@ printf '%-22s %12s %8s %s\n' target executions crashes artifacts
 for t in "${TARGETS[@]}"; do
   kind="${t#fuzz_}"
   [ "$t" = fuzz_sample_reader ] && kind=sample
+  [ "$t" = fuzz_checkpoint_reader ] && kind=checkpoint
   # Seeds and past findings (fuzz/regressions: each must now fail cleanly).
   seeds=(fuzz/corpus/$kind)
   [ -n "$(ls -A fuzz/regressions/$kind 2>/dev/null)" ] && seeds+=(fuzz/regressions/$kind)
@@ -36,7 +37,7 @@ for t in "${TARGETS[@]}"; do
   art="$BUILD/artifacts/$t"
   mkdir -p "$work" "$art"
   dict=()
-  [ "$t" != fuzz_sample_reader ] && dict=(-dict=fuzz/json.dict)
+  case "$t" in fuzz_run_config | fuzz_prepare_config) dict=(-dict=fuzz/json.dict) ;; esac
   # Runs until SECS are used up. A finding wholly inside libhdf5 (see
   # fuzz/classify_finding.sh) is kept under $art/libhdf5 and fuzzing goes on;
   # any other finding ends the target and fails the run.

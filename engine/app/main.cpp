@@ -24,6 +24,7 @@ const char* kUsage =
     "  dem models [--json]\n"
     "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW] [--workload]\n"
     "  dem --version      (release, commit, build type, SIMD level)\n"
+    "prepare and run log what runs, their progress and wall time on stderr; --quiet: errors and warnings only.\n"
     "Run 'dem COMMAND --help' for details. Config keys: docs/config.md.\n";
 
 const char* kPrepareHelp =
@@ -152,10 +153,10 @@ int dispatch(int argc, char** argv) {
   }
   if (cmd == "run") {
     if (a.help) return std::fputs(kRunHelp, stdout), 0;
+    if (a.restart && a.sample.empty()) throw qs::Error("--restart starts over from the sample: give --sample");
     need(a.positional.size() == 1 && !a.output.empty() && (!a.sample.empty() || a.resume), kRunHelp);
     if (a.resume + a.resume_if_matching + a.restart > 1)
       throw qs::Error("--resume, --resume-if-matching and --restart are exclusive");
-    if (a.restart && a.sample.empty()) throw qs::Error("--restart starts over from the sample: give --sample");
     qs::install_stop_signals();
     qs::RunOptions o{a.positional[0], a.sample, a.output, a.threads, a.resume, a.resume_if_matching, a.quiet};
     o.restart = a.restart;

@@ -43,7 +43,6 @@ void Stepper::advance(System& s, Control& control, bool measured) {
   // moved since the list was built and since its candidates were chosen.
   Cell& cell = s.cell;
   NeighborList& neighbors = s.neighbors;
-  if (s.time_step_due(s.step)) s.adapt_time_step();
   const double dt = s.dt;
   const Mat3 h_inv = cell.h_inverse();
   const bool complete = measured || control.reads_state_next() || s.time_step_due(s.step + 1);
@@ -112,6 +111,9 @@ void Stepper::advance(System& s, Control& control, bool measured) {
   if (!complete) pending_half_kick_ = 0.5 * dt;
   ++s.step;
   s.time += dt;
+  // (At the step's end, so that what looks one step ahead, the run's output
+  // schedule through the control's next cell, sees the coming step's dt.)
+  if (s.time_step_due(s.step)) s.adapt_time_step();
   if (complete) control.after_step(s);
 }
 

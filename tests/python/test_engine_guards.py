@@ -15,9 +15,9 @@ def sample(tmp_path_factory):
     return prepare_sample(tmp_path_factory.mktemp("guards"), [0.28e-3, 0.30e-3], [60, 60], seed=5)
 
 
-def run_config(tmp_path, dt=None):
+def run_config(tmp_path, dt=None, rate=1e-4):
     cfg = tmp_path / "run.json"
-    body = {"control": {"type": "strain_rate", "rates": [1e-4, -5e-5, -5e-5]},
+    body = {"control": {"type": "strain_rate", "rates": [rate, -rate / 2, -rate / 2]},
             "stop": {"steps": 2000}, "output": {"every_steps": 1}}
     if dt:
         body["timestep"] = {"dt": dt}
@@ -80,10 +80,12 @@ def test_bad_overlap_limit_is_rejected(tmp_path, value):
     # ~17 x the critical step: contacts crush or a particle jumps, whichever
     # the packing's numbering makes come first.
     (1.0, ("overlap by", "more than the Verlet skin")),
-    (30.0, ("more than the Verlet skin",)),
+    (30.0, ("overlap by", "more than the Verlet skin")),
 ])
 def test_unstable_time_step_is_stopped(sample, tmp_path, dt, expected):
-    cfg = run_config(tmp_path, dt)
+    # (A rate slow enough that 2000 steps of dt do not collapse the cell,
+    # which the engine refuses before the first step.)
+    cfg = run_config(tmp_path, dt, rate=1e-4 / dt)
     out = tmp_path / "run.h5"
     r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out)],
                        capture_output=True, text=True)

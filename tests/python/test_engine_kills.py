@@ -27,14 +27,15 @@ def sample(tmp_path_factory):
 
 
 def contents(path):
-    """Every dataset's bytes and every attribute but the wall-clock one."""
+    """Every dataset's bytes and every attribute but the wall-clock one (and
+    the checksum, which covers it)."""
     out = {}
     with h5py.File(path, "r") as f:
         def visit(name, obj):
             if isinstance(obj, h5py.Dataset):
                 out[name] = obj[()].tobytes()
             for key, value in obj.attrs.items():
-                if key != "wall_seconds":
+                if key not in ("wall_seconds", "checksum"):
                     out[f"{name}@{key}"] = repr(value)
         visit("/", f)
         f.visititems(visit)

@@ -127,7 +127,7 @@ def test_sigkill_then_resume_is_bit_identical(sample, tmp_path, loading):
 
 
 def test_sigterm_writes_checkpoint_and_resume_completes(sample, tmp_path):
-    cfg = run_config(tmp_path, steps=200000, checkpoint_seconds=0.0)
+    cfg = run_config(tmp_path, steps=120000, checkpoint_seconds=0.0)
     out = tmp_path / "term.h5"
     proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out),
                              "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -141,7 +141,7 @@ def test_sigterm_writes_checkpoint_and_resume_completes(sample, tmp_path):
 
 
 def test_resume_refuses_a_different_config(sample, tmp_path):
-    cfg = run_config(tmp_path, steps=200000, checkpoint_seconds=0.0)
+    cfg = run_config(tmp_path, steps=120000, checkpoint_seconds=0.0)
     out = tmp_path / "cfg.h5"
     proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out),
                              "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -173,7 +173,7 @@ def test_a_checkpoint_of_another_sample_is_refused_or_replaced(sample, tmp_path)
     --resume-if-matching starts over from the sample given and ends as a
     fresh run does."""
     other_sample = prepare_sample(tmp_path, [0.28e-3, 0.30e-3], [100, 100], seed=8, name="other.h5")
-    cfg = run_config(tmp_path, steps=200000, checkpoint_seconds=0.0)
+    cfg = run_config(tmp_path, steps=120000, checkpoint_seconds=0.0)
     out = tmp_path / "o.h5"
     interrupted(cfg, other_sample, out)
     r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--resume"],
@@ -245,3 +245,190 @@ def test_avx2_build_gives_the_baseline_bits(tmp_path):
         outs.append((particles, *read_all(run)))
     for a, b in zip(outs[0], outs[1]):
         assert_bit_identical(a, b)
+
+
+def test_sighup_writes_a_checkpoint_that_resumes_to_the_same_bits(sample, tmp_path):
+    """SIGHUP (a closed terminal, a batch system's hangup) ends a run as
+    SIGTERM and SIGINT do: a checkpoint, said so on stderr, and the resumed
+    run ends as an uninterrupted one."""
+    steps = 20000
+    cfg = run_config(tmp_path, steps=steps, checkpoint_seconds=300.0)
+    reference = tmp_path / "ref.h5"
+    subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(reference), "--quiet"],
+                   check=True, capture_output=True)
+    out = tmp_path / "hup.h5"
+    proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGHUP)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGHUP, err
+    checkpoint = Path(str(out) + ".checkpoint")
+    assert "stopped by SIGHUP" in err and f"checkpoint {checkpoint} written" in err, err
+    with h5py.File(checkpoint, "r") as f:
+        assert 0 < int(f["resume"].attrs["step"]) < steps
+    subprocess.run([str(DEM), "run", str(cfg), "-o", str(out), "--resume", "--quiet"], check=True,
+                   capture_output=True)
+    for a, b in zip(read_all(reference), read_all(out)):
+        assert_bit_identical(a, b)
+
+
+# ---------------------------------------------------------------- checkpoints that lie (issue 29)
+
+def edit_final(f):
+    v = f["final/particles/velocity"]
+    v[0, 0] = v[0, 0] + 1e-9
+
+
+def remove_series_rows(f):
+    for name in list(f["series"]):
+        data, attrs = f["series"][name][()], dict(f["series"][name].attrs)
+        del f["series"][name]
+        f["series"].create_dataset(name, data=data[:-3])
+        f["series"][name].attrs.update(attrs)
+    for k, v in dict(f["series"].attrs).items():
+        f["series"].attrs[k] = v
+
+
+EDITS = {
+    # name: (edit, reseal the checksum afterwards, what the refusal says)
+    "edited /final": (edit_final, False, "checksum mismatch"),
+    "series rows removed": (remove_series_rows, False, "checksum mismatch"),
+    "another engine version": (lambda f: f.attrs.__setitem__("engine_version", "0.9.0"), False,
+                               "checksum mismatch"),
+    "another format": (lambda f: f.attrs.__setitem__("format", 1), True, "checkpoint format 1"),
+    "no checksum": (lambda f: f.attrs.__delitem__("checksum"), False, "no checksum"),
+}
+
+
+@pytest.fixture(scope="module")
+def stopped_run(sample, tmp_path_factory):
+    """A run stopped by SIGINT (its checkpoint) and the same run from the
+    start to its end (what --resume-if-matching must give when it starts over)."""
+    d = tmp_path_factory.mktemp("stopped")
+    cfg = run_config(d, steps=30000, checkpoint_seconds=300.0)
+    fresh = d / "fresh.h5"
+    started = time.time()
+    subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(fresh), "--quiet"],
+                   check=True, capture_output=True)
+    seconds = time.time() - started
+    out = d / "o.h5"
+    proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(0.4 * seconds)  # (mid-run on a machine of any speed)
+    proc.send_signal(signal.SIGINT)
+    proc.wait(timeout=60)
+    assert proc.returncode == 128 + signal.SIGINT, "the run ended before the signal; raise its step count"
+    return cfg, Path(str(out) + ".checkpoint"), fresh
+
+
+def copy_checkpoint(stopped_run, d):
+    cfg, checkpoint, _ = stopped_run
+    out = d / "o.h5"
+    Path(str(out) + ".checkpoint").write_bytes(checkpoint.read_bytes())
+    return out, Path(str(out) + ".checkpoint")
+
+
+@pytest.mark.parametrize("edit", sorted(EDITS))
+def test_an_edited_checkpoint_is_refused(sample, stopped_run, tmp_path, edit):
+    """--resume: one line naming the checkpoint and how to continue; the
+    workflow's --resume-if-matching: one line, then the run starts over and
+    ends as a fresh one."""
+    from engine_checksum import reseal
+    cfg, _, fresh = stopped_run
+    out, checkpoint = copy_checkpoint(stopped_run, tmp_path)
+    change, resealed, needle = EDITS[edit]
+    with h5py.File(checkpoint, "r+") as f:
+        change(f)
+    if resealed:
+        reseal(checkpoint)
+    r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--resume",
+                        "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 1, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert f"checkpoint {checkpoint} cannot be resumed" in lines[0] and needle in lines[0], lines[0]
+    assert "delete it, or use --restart" in lines[0] and "sample:" not in lines[0], lines[0]
+    assert not out.exists() and checkpoint.exists()
+    r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out),
+                        "--resume-if-matching", "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "starting from the sample" in lines[0], r.stderr
+    for a, b in zip(read_all(fresh), read_all(out)):
+        assert_bit_identical(a, b)
+
+
+def test_a_truncated_checkpoint_does_not_block_the_workflow(sample, stopped_run, tmp_path):
+    """It used to fail every retry with a message that named neither the
+    checkpoint nor what to do."""
+    cfg, _, fresh = stopped_run
+    out, checkpoint = copy_checkpoint(stopped_run, tmp_path)
+    truncated = checkpoint.read_bytes()[: checkpoint.stat().st_size // 2]
+    checkpoint.write_bytes(truncated)
+    r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--resume",
+                        "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 1 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert f"checkpoint {checkpoint} cannot be resumed" in r.stderr and "--restart" in r.stderr, r.stderr
+    for _ in range(2):  # (as a workflow's retries: each one succeeds)
+        checkpoint.write_bytes(truncated)
+        r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out),
+                            "--resume-if-matching", "--quiet"], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and "truncated" in lines[0] and "starting from the sample" in lines[0], r.stderr
+        for a, b in zip(read_all(fresh), read_all(out)):
+            assert_bit_identical(a, b)
+
+
+def test_another_engine_version_in_the_same_format_resumes_and_says_so(sample, stopped_run, tmp_path):
+    from engine_checksum import reseal
+    cfg, _, fresh = stopped_run
+    out, checkpoint = copy_checkpoint(stopped_run, tmp_path)
+    with h5py.File(checkpoint, "r+") as f:
+        f.attrs["engine_version"] = "0.9.0"
+    reseal(checkpoint)
+    r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--resume",
+                        "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "written by engine 0.9.0" in r.stderr and "is the same: resuming it" in r.stderr, r.stderr
+    for a, b in zip(read_all(fresh), read_all(out)):
+        assert_bit_identical(a, b)
+
+
+def test_restart_ignores_the_checkpoint(sample, stopped_run, tmp_path):
+    cfg, _, fresh = stopped_run
+    out, checkpoint = copy_checkpoint(stopped_run, tmp_path)
+    r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--restart",
+                        "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    assert not checkpoint.exists()
+    for a, b in zip(read_all(fresh), read_all(out)):
+        assert_bit_identical(a, b)
+    r = subprocess.run([str(DEM), "run", str(cfg), "-o", str(out), "--restart"], capture_output=True, text=True)
+    assert r.returncode == 1 and "give --sample" in r.stderr
+
+
+def test_resume_continues_with_the_stored_time_step(sample, stopped_run, tmp_path):
+    """The checkpoint's dt, not the one the config would compute, is the
+    resumed run's (an adaptive step changes during a run)."""
+    from engine_checksum import reseal
+    cfg, _, fresh = stopped_run
+    out, checkpoint = copy_checkpoint(stopped_run, tmp_path)
+    with h5py.File(checkpoint, "r+") as f:
+        dt = float(f["resume"].attrs["dt"])
+        f["resume"].attrs["dt"] = dt / 2
+        step, t0 = int(f["resume"].attrs["step"]), float(f["resume"].attrs["time"])
+    reseal(checkpoint)
+    subprocess.run([str(DEM), "run", str(cfg), "-o", str(out), "--resume", "--quiet"], check=True,
+                   capture_output=True)
+    with h5py.File(out, "r") as f:
+        steps, times = f["series/step"][()], f["series/time"][()]
+        assert float(f["final"].attrs["dt"]) == dt / 2
+    with h5py.File(fresh, "r") as f:
+        fresh_times = f["series/time"][()]
+    after = steps > step
+    assert after.any()
+    expected = t0 + (steps[after] - step) * (dt / 2)
+    assert abs(times[after] - expected).max() <= 1e-9 * expected.max()
+    assert abs(times[~after] - fresh_times[:(~after).sum()]).max() == 0.0

@@ -40,8 +40,8 @@ class System {
   std::uint64_t step = 0;
   double time = 0.0;
   // How dt is chosen. An adaptive method's dt is recomputed by the stepper
-  // from the contacts at every multiple of its interval (the step before
-  // one is advanced complete).
+  // from the contacts of every step that is a multiple of its interval (that
+  // step is advanced complete), for the steps after it.
   TimestepSettings timestep;
   bool time_step_due(std::uint64_t at_step) const {
     return timestep.adaptive() && at_step % static_cast<std::uint64_t>(timestep.stiffness.every_steps) == 0;

@@ -1,0 +1,70 @@
+// libFuzzer target: qs::read_checkpoint (the checkpoint reader of `dem run
+// --resume`) on arbitrary bytes, written to a file in /dev/shm. Each input is
+// read twice: as `--resume` reads it (its checksum verified first, so most
+// mutations stop there) and with the checksum check off, to reach the reader
+// behind it (a file edited on purpose can carry a correct checksum). Besides
+// the qs::Error contract, every HDF5 object opened must be closed again.
+// The seeds (fuzz/corpus/checkpoint) are checkpoints of kConfig.
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "fuzz_common.hpp"
+#include "quicksand/io/checkpoint.hpp"
+#include "quicksand/io/config.hpp"
+
+namespace {
+
+// The config of the seed checkpoints, byte for byte (a checkpoint of
+// another config is refused before its contents are read).
+const char* kConfig =
+    R"({"control": {"type": "strain_rate", "rates": [1e-9, -5e-10, -5e-10]}, "stop": {"steps": 1000000}, )"
+    R"("output": {"every_steps": 1000}, "snapshots": {"at_eps_dev": [0.0]}, "measure": ["fabric"]})";
+
+std::string path;
+const qs::RunConfig* config = nullptr;
+
+}  // namespace
+
+// As in fuzz_sample_reader.cpp: leaks inside libhdf5 on corrupt metadata,
+// and malloc failures reported as NULL (what users' builds see).
+extern "C" const char* __lsan_default_suppressions() { return "leak:libhdf5\n"; }
+extern "C" const char* __asan_default_options() { return "allocator_may_return_null=1"; }
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  qs::fuzz::single_thread();
+  const char* dir = std::getenv("QS_FUZZ_TMPDIR");
+  path = std::string(dir ? dir : "/dev/shm") + "/quicksand_fuzz_checkpoint_" + std::to_string(getpid()) + ".h5";
+  std::atexit([] { std::remove(path.c_str()); });
+  static const qs::RunConfig cfg = qs::read_run_config_text(kConfig, "fuzz.json");
+  config = &cfg;
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) {
+      std::perror(path.c_str());
+      std::abort();
+    }
+    if (size && std::fwrite(data, 1, size, f) != size) std::abort();
+    std::fclose(f);
+  }
+  for (bool verify : {true, false}) {
+    qs::CheckpointReadOptions options;
+    options.verify_checksum = verify;
+    qs::fuzz::expect_load_or_error([&] { (void)qs::read_checkpoint(path, *config, std::nullopt, options); });
+    const ssize_t open = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
+    if (open != 0) {
+      std::fprintf(stderr, "fuzz: %zd HDF5 objects left open after read_checkpoint\n", open);
+      std::abort();
+    }
+  }
+  return 0;
+}
