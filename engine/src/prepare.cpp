@@ -214,27 +214,27 @@ int prepare_command(const std::string& config_path, const std::string& output_pa
     write_state(file, r.system, c.text);
     h5::Handle g = h5::create_group(file, "calibration");
     const std::size_t n = r.trials.size();
-    const auto doubles = [&](const char* name, double PrepareTrial::*field) {
+    const auto doubles = [&](const char* name, const char* units, double PrepareTrial::*field) {
       std::vector<double> v(n);
       for (std::size_t k = 0; k < n; ++k) v[k] = r.trials[k].*field;
-      h5::write_doubles(g, name, v.data(), {n});
+      h5::write_doubles(g, name, v.data(), {n}, units);
     };
     const auto integers = [&](const char* name, auto PrepareTrial::*field) {
       std::vector<std::int64_t> v(n);
       for (std::size_t k = 0; k < n; ++k) v[k] = static_cast<std::int64_t>(r.trials[k].*field);
-      h5::write_int64s(g, name, v.data(), {n});
+      h5::write_int64s(g, name, v.data(), {n}, "1");
     };
-    doubles("compaction_friction", &PrepareTrial::compaction_friction);
-    doubles("porosity", &PrepareTrial::porosity);
-    doubles("compaction_porosity", &PrepareTrial::compaction_porosity);
-    doubles("load_porosity", &PrepareTrial::load_porosity);
-    doubles("mean_stress", &PrepareTrial::mean_stress);
-    doubles("stress_anisotropy", &PrepareTrial::stress_anisotropy);
-    doubles("unbalanced_force", &PrepareTrial::unbalanced_force);
-    doubles("kinetic_energy_ratio", &PrepareTrial::kinetic_energy_ratio);
-    doubles("max_inertial_number", &PrepareTrial::max_inertial_number);
-    doubles("seconds", &PrepareTrial::seconds);
-    integers("steps", &PrepareTrial::steps);
+    doubles("compaction_friction", "1", &PrepareTrial::compaction_friction);
+    doubles("porosity", "1", &PrepareTrial::porosity);
+    doubles("compaction_porosity", "1", &PrepareTrial::compaction_porosity);
+    doubles("load_porosity", "1", &PrepareTrial::load_porosity);
+    doubles("mean_stress", "Pa", &PrepareTrial::mean_stress);
+    doubles("stress_anisotropy", "1", &PrepareTrial::stress_anisotropy);
+    doubles("unbalanced_force", "1", &PrepareTrial::unbalanced_force);
+    doubles("kinetic_energy_ratio", "1", &PrepareTrial::kinetic_energy_ratio);
+    doubles("max_inertial_number", "1", &PrepareTrial::max_inertial_number);
+    doubles("seconds", "s", &PrepareTrial::seconds);
+    integers("steps", &PrepareTrial::steps);  // (counts and flags: dimensionless)
     integers("converged", &PrepareTrial::converged);
     integers("arrested", &PrepareTrial::arrested);
     h5::write_attr(g, "chosen", static_cast<std::int64_t>(r.chosen));

@@ -104,7 +104,7 @@ void CyclicUndrained::save(hid_t group) const {
   h5::write_attr(group, "strain_before", strain_before_);
   h5::write_attr(group, "reversals", static_cast<std::int64_t>(reversals_));
   const double range[4] = {half_min_, half_max_, previous_min_, previous_max_};
-  h5::write_doubles(group, "axial_ranges", range, {4});
+  h5::write_doubles(group, "axial_ranges", range, {4}, "1");
   h5::write_attr(group, "liquefied", static_cast<std::int64_t>(liquefied_));
   h5::write_attr(group, "strain_met", static_cast<std::int64_t>(strain_met_));
   h5::write_attr(group, "p_met", static_cast<std::int64_t>(p_met_));

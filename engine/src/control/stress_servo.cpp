@@ -107,8 +107,8 @@ void StressServo::save(hid_t group) const {
   h5::write_attr(group, "good_steps", static_cast<std::int64_t>(good_steps_));
   h5::write_attr(group, "calls", static_cast<std::int64_t>(calls_));
   h5::write_attr(group, "last_error", last_error_);
-  h5::write_mat3(group, "L", L_);
-  h5::write_mat3(group, "integral_rate", integral_rate_);
+  h5::write_mat3(group, "L", L_, "1/s");
+  h5::write_mat3(group, "integral_rate", integral_rate_, "1/s");
 }
 
 void StressServo::restore(hid_t group) {

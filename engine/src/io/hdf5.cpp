@@ -1,5 +1,7 @@
 #include "quicksand/io/hdf5.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -22,16 +24,54 @@ std::string dims_text(const std::vector<hsize_t>& d) {
   return s + ")";
 }
 
+// Bytes a deflated dataset's chunk holds at most: the whole of a snapshot's
+// arrays up to ~20 000 spheres, and within HDF5's default chunk cache (1 MiB)
+// when a reader takes part of a dataset.
+constexpr hsize_t kChunkBytes = hsize_t(512) << 10;
+// zlib's level: 4 gives nearly the size of 9 at a fraction of its time.
+constexpr unsigned kDeflateLevel = 4;
+
+bool deflate_available() {
+  static const bool available = [] {
+    unsigned config = 0;
+    return H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0 && H5Zget_filter_info(H5Z_FILTER_DEFLATE, &config) >= 0 &&
+           (config & H5Z_FILTER_CONFIG_ENCODE_ENABLED) != 0;
+  }();
+  return available;
+}
+
+// The dataset's creation properties: chunked and deflated, or the default
+// (contiguous) for an empty dataset or a library without deflate, whose
+// readers need nothing else.
+Handle creation_properties(hid_t type, const std::vector<hsize_t>& dims, Storage storage, const std::string& name) {
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (dcpl.id() < 0) throw Error("hdf5: cannot create the properties of dataset " + name);
+  hsize_t total = 1;
+  for (hsize_t d : dims) total *= d;
+  if (storage != Storage::deflated || total == 0 || dims.empty() || !deflate_available()) return dcpl;
+  // Whole rows (the first dimension split), as many as fit in kChunkBytes.
+  hsize_t row_bytes = H5Tget_size(type);
+  for (std::size_t k = 1; k < dims.size(); ++k) row_bytes *= dims[k];
+  std::vector<hsize_t> chunk = dims;
+  chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(dims[0], kChunkBytes / std::max<hsize_t>(1, row_bytes)));
+  check(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), "cannot chunk dataset " + name);
+  check(H5Pset_shuffle(dcpl), "cannot set the shuffle filter of dataset " + name);
+  check(H5Pset_deflate(dcpl, kDeflateLevel), "cannot set the deflate filter of dataset " + name);
+  return dcpl;
+}
+
 void write_array(hid_t parent, const std::string& name, hid_t type, const void* data,
-                 const std::vector<hsize_t>& dims) {
+                 const std::vector<hsize_t>& dims, const std::string* units, Storage storage) {
+  if (units && units->empty()) throw Error("internal error: dataset " + name + " written without units");
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   if (space.id() < 0) throw Error("hdf5: cannot create dataspace for " + name);
-  Handle set(H5Dcreate2(parent, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-             H5Dclose);
+  const Handle dcpl = creation_properties(type, dims, storage, name);
+  Handle set(H5Dcreate2(parent, name.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
   if (set.id() < 0) throw Error("hdf5: cannot create dataset " + name);
   hsize_t total = 1;
   for (hsize_t d : dims) total *= d;
   if (total > 0) check(H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "cannot write " + name);
+  if (units) write_attr(set, "units", *units);
 }
 
 // What a reader accepts for a dataset or attribute of doubles or integers:
@@ -200,7 +240,14 @@ MemoryFile::MemoryFile() {
   // Grown in 8 MiB steps; no backing store: the image is all there is.
   if (fapl.id() < 0 || H5Pset_fapl_core(fapl, std::size_t(8) << 20, 0) < 0)
     throw Error("hdf5: cannot set up an in-memory file");
-  file_ = Handle(H5Fcreate("quicksand-memory-file", H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
+  // Chunk B-tree nodes of 2 entries, not 64: a deflated dataset of one
+  // chunk (a snapshot's array) then carries ~100 bytes of index, not ~2.5 KB,
+  // which would eat what deflate saves on a small sample's arrays. (HDF5
+  // 1.10's format needs no B-tree for one chunk, but the images HDF5 1.10.8
+  // makes of open files in that format do not open.)
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  if (fcpl.id() < 0 || H5Pset_istore_k(fcpl, 1) < 0) throw Error("hdf5: cannot set up an in-memory file");
+  file_ = Handle(H5Fcreate("quicksand-memory-file", H5F_ACC_TRUNC, fcpl, fapl), H5Fclose);
   if (file_.id() < 0) throw Error("hdf5: cannot create an in-memory file");
 }
 
@@ -260,16 +307,28 @@ bool exists(hid_t parent, const std::string& path) {
 }
 
 void write_doubles(hid_t parent, const std::string& name, const double* data,
+                   const std::vector<hsize_t>& dims, const std::string& units, Storage storage) {
+  write_array(parent, name, H5T_NATIVE_DOUBLE, data, dims, &units, storage);
+}
+void write_int64s(hid_t parent, const std::string& name, const std::int64_t* data,
+                  const std::vector<hsize_t>& dims, const std::string& units, Storage storage) {
+  write_array(parent, name, H5T_NATIVE_INT64, data, dims, &units, storage);
+}
+void write_int8s(hid_t parent, const std::string& name, const std::int8_t* data,
+                 const std::vector<hsize_t>& dims, const std::string& units, Storage storage) {
+  write_array(parent, name, H5T_NATIVE_INT8, data, dims, &units, storage);
+}
+void write_doubles(hid_t parent, const std::string& name, const double* data,
                    const std::vector<hsize_t>& dims) {
-  write_array(parent, name, H5T_NATIVE_DOUBLE, data, dims);
+  write_array(parent, name, H5T_NATIVE_DOUBLE, data, dims, nullptr, Storage::contiguous);
 }
 void write_int64s(hid_t parent, const std::string& name, const std::int64_t* data,
                   const std::vector<hsize_t>& dims) {
-  write_array(parent, name, H5T_NATIVE_INT64, data, dims);
+  write_array(parent, name, H5T_NATIVE_INT64, data, dims, nullptr, Storage::contiguous);
 }
 void write_int8s(hid_t parent, const std::string& name, const std::int8_t* data,
                  const std::vector<hsize_t>& dims) {
-  write_array(parent, name, H5T_NATIVE_INT8, data, dims);
+  write_array(parent, name, H5T_NATIVE_INT8, data, dims, nullptr, Storage::contiguous);
 }
 
 std::vector<hsize_t> dims_of(hid_t parent, const std::string& name) {
@@ -394,11 +453,27 @@ std::string read_attr_string(hid_t obj, const std::string& name) {
   return s;
 }
 
-void write_vec3s(hid_t parent, const std::string& name, const std::vector<Vec3>& v) {
+namespace {
+std::vector<double> flat_vec3s(const std::vector<Vec3>& v) {
   std::vector<double> flat(3 * v.size());
   for (std::size_t i = 0; i < v.size(); ++i)
     for (int a = 0; a < 3; ++a) flat[3 * i + a] = v[i][a];
-  write_doubles(parent, name, flat.data(), {v.size(), 3});
+  return flat;
+}
+std::array<double, 9> flat_mat3(const Mat3& m) {
+  std::array<double, 9> flat;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) flat[3 * r + c] = m(r, c);
+  return flat;
+}
+}  // namespace
+
+void write_vec3s(hid_t parent, const std::string& name, const std::vector<Vec3>& v, const std::string& units,
+                 Storage storage) {
+  write_doubles(parent, name, flat_vec3s(v).data(), {v.size(), 3}, units, storage);
+}
+void write_vec3s(hid_t parent, const std::string& name, const std::vector<Vec3>& v) {
+  write_doubles(parent, name, flat_vec3s(v).data(), {v.size(), 3});
 }
 
 std::vector<Vec3> read_vec3s(hid_t parent, const std::string& name, std::size_t n) {
@@ -408,11 +483,11 @@ std::vector<Vec3> read_vec3s(hid_t parent, const std::string& name, std::size_t 
   return v;
 }
 
+void write_mat3(hid_t parent, const std::string& name, const Mat3& m, const std::string& units) {
+  write_doubles(parent, name, flat_mat3(m).data(), {3, 3}, units);
+}
 void write_mat3(hid_t parent, const std::string& name, const Mat3& m) {
-  double flat[9];
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) flat[3 * r + c] = m(r, c);
-  write_doubles(parent, name, flat, {3, 3});
+  write_doubles(parent, name, flat_mat3(m).data(), {3, 3});
 }
 
 Mat3 read_mat3(hid_t parent, const std::string& name) {

@@ -26,9 +26,9 @@ std::vector<double> flatten(std::size_t n, F f) {
 
 // The contact history the pipeline keeps for every tangential law.
 const HistoryField kPipelineHistory[] = {
-    {"tangential_force", HistoryField::Kind::vector, offsetof(ContactState, tangential_force)},
-    {"normal_force_prev", HistoryField::Kind::scalar, offsetof(ContactState, normal_force_prev)},
-    {"sliding", HistoryField::Kind::small_int, offsetof(ContactState, sliding)},
+    {"tangential_force", HistoryField::Kind::vector, offsetof(ContactState, tangential_force), "N"},
+    {"normal_force_prev", HistoryField::Kind::scalar, offsetof(ContactState, normal_force_prev), "N"},
+    {"sliding", HistoryField::Kind::small_int, offsetof(ContactState, sliding), "1"},
 };
 
 template <class F>
@@ -53,18 +53,18 @@ void write_history(hid_t g, const HistoryField& f, const std::vector<ContactStat
     case HistoryField::Kind::vector: {
       std::vector<Vec3> v(m);
       for (std::size_t c = 0; c < m; ++c) v[c] = field_of<Vec3>(states[c], f);
-      h5::write_vec3s(g, f.name, v);
+      h5::write_vec3s(g, f.name, v, f.units);
       break;
     }
     case HistoryField::Kind::scalar: {
       const auto v = flatten(m, [&](std::size_t c) { return field_of<double>(states[c], f); });
-      h5::write_doubles(g, f.name, v.data(), {m});
+      h5::write_doubles(g, f.name, v.data(), {m}, f.units);
       break;
     }
     case HistoryField::Kind::small_int: {
       std::vector<std::int8_t> v(m);
       for (std::size_t c = 0; c < m; ++c) v[c] = field_of<std::int8_t>(states[c], f);
-      h5::write_int8s(g, f.name, v.data(), {m});
+      h5::write_int8s(g, f.name, v.data(), {m}, f.units);
       break;
     }
   }
@@ -104,21 +104,21 @@ void write_state(hid_t group, const System& s, const std::string& config_text) {
   const std::size_t n = p.size();
   {
     h5::Handle g = h5::create_group(group, "cell");
-    h5::write_mat3(g, "h", s.cell.h());
-    h5::write_mat3(g, "velocity_gradient", s.cell.velocity_gradient());
+    h5::write_mat3(g, "h", s.cell.h(), "m");
+    h5::write_mat3(g, "velocity_gradient", s.cell.velocity_gradient(), "1/s");
   }
   {
     h5::Handle g = h5::create_group(group, "particles");
     std::vector<Vec3> x(n);
     for (std::size_t i = 0; i < n; ++i) x[i] = s.cell.to_cartesian(p.s[i]);
-    h5::write_vec3s(g, "position", x);
-    h5::write_doubles(g, "radius", p.radius.data(), {n});
-    h5::write_vec3s(g, "velocity", p.u);
-    h5::write_vec3s(g, "angular_velocity", p.omega);
+    h5::write_vec3s(g, "position", x, "m");
+    h5::write_doubles(g, "radius", p.radius.data(), {n}, "m");
+    h5::write_vec3s(g, "velocity", p.u, "m/s");
+    h5::write_vec3s(g, "angular_velocity", p.omega, "rad/s");
     // Exact continuation: the fractional positions and last forces themselves.
-    h5::write_vec3s(g, "fractional_position", p.s);
-    h5::write_vec3s(g, "force", p.force);
-    h5::write_vec3s(g, "torque", p.torque);
+    h5::write_vec3s(g, "fractional_position", p.s, "1");
+    h5::write_vec3s(g, "force", p.force, "N");
+    h5::write_vec3s(g, "torque", p.torque, "N m");
   }
   {
     const NeighborList& nl = s.neighbors;
@@ -132,27 +132,28 @@ void write_state(hid_t group, const System& s, const std::string& config_text) {
       for (int a = 0; a < 3; ++a) shift[3 * c + a] = nl.shift[c][a];
       touching[c] = static_cast<std::int8_t>(nl.touching[c]);
     }
-    h5::write_int64s(g, "pairs", pairs.data(), {m, 2});
-    h5::write_int64s(g, "shift", shift.data(), {m, 3});
-    h5::write_int8s(g, "touching", touching.data(), {m});
+    h5::write_int64s(g, "pairs", pairs.data(), {m, 2}, "1");
+    h5::write_int64s(g, "shift", shift.data(), {m, 3}, "1");
+    h5::write_int8s(g, "touching", touching.data(), {m}, "1");
     // The history every tangential law keeps, then the law's own.
     for (const HistoryField& field : kPipelineHistory) write_history(g, field, nl.state);
     for_tangential_history(s.contact, [&](const HistoryField& field) { write_history(g, field, nl.state); });
-    h5::write_vec3s(g, "force", results.force);
+    h5::write_vec3s(g, "force", results.force, "N");
     std::vector<Vec3> normal(m);
     for (std::size_t c = 0; c < m; ++c) normal[c] = s.contact_normal(c);
-    h5::write_vec3s(g, "normal", normal);
-    h5::write_doubles(g, "overlap", results.overlap.data(), {m});
-    h5::write_vec3s(g, "moment", results.moment);
+    h5::write_vec3s(g, "normal", normal, "1");
+    h5::write_doubles(g, "overlap", results.overlap.data(), {m}, "m");
+    h5::write_vec3s(g, "moment", results.moment, "N m");
     h5::write_attr(g, "skin", nl.skin);
-    h5::write_vec3s(g, "reference_position", nl.reference_positions());
-    h5::write_mat3(g, "reference_h", nl.reference_h());
+    h5::write_vec3s(g, "reference_position", nl.reference_positions(), "1");
+    h5::write_mat3(g, "reference_h", nl.reference_h(), "m");
   }
   const Vec3 principal = principal_values(contact_stress(s));
   h5::write_attr(group, "porosity", porosity(s));
   h5::write_attr(group, "mean_stress", mean_stress(principal));
   h5::write_attr(group, "config", config_text);
   h5::write_attr(group, "engine_version", std::string(engine_version()));
+  h5::write_attr(group, "engine_build", engine_build());
   h5::write_attr(group, "tangential_law", std::string(s.contact.tangential_name()));
   h5::write_attr(group, "normal_law", std::string(s.contact.normal_name()));
   h5::write_attr(group, "damping_law", std::string(s.contact.damping_name()));

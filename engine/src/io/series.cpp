@@ -2,9 +2,21 @@
 
 namespace qs {
 
-void Series::set_extra_columns(std::vector<std::string> names) {
-  extra_names = std::move(names);
-  extra.assign(extra_names.size(), {});
+void Series::set_extra_columns(std::vector<SeriesColumn> columns) {
+  if (size() == 0) {
+    extra_columns = std::move(columns);
+    extra.assign(extra_columns.size(), {});
+    return;
+  }
+  const auto names = [](const std::vector<SeriesColumn>& c) {
+    std::string s;
+    for (const SeriesColumn& x : c) s += (s.empty() ? "" : ",") + x.name;
+    return "(" + s + ")";
+  };
+  if (names(columns) != names(extra_columns))
+    throw Error("run: the checkpoint's series has the extra columns " + names(extra_columns) +
+                ", this run's loading and measurements make " + names(columns));
+  extra_columns = std::move(columns);
 }
 
 void Series::append(const Observables& o, const std::vector<double>& extra_values) {
@@ -38,44 +50,47 @@ namespace {
 
 struct Column {
   const char* name;
+  const char* units;  // the dataset's units attribute
   std::vector<double> Series::*member;
 };
 
 const Column kColumns[] = {
-    {"time", &Series::time},
-    {"p", &Series::p},
-    {"q", &Series::q},
-    {"eps_dev", &Series::eps_dev},
-    {"eps_vol", &Series::eps_vol},
-    {"porosity", &Series::porosity},
-    {"Z", &Series::Z},
-    {"Z_mech", &Series::Z_mech},
-    {"f_sliding", &Series::f_sliding},
-    {"RF", &Series::RF},
-    {"RF_mech", &Series::RF_mech},
-    {"kinetic_energy", &Series::kinetic_energy},
-    {"unbalanced_force", &Series::unbalanced_force},
-    {"inertial_number", &Series::inertial_number},
+    {"time", "s", &Series::time},
+    {"dt", "s", &Series::dt},
+    {"p", "Pa", &Series::p},
+    {"q", "Pa", &Series::q},
+    {"eps_dev", "1", &Series::eps_dev},
+    {"eps_vol", "1", &Series::eps_vol},
+    {"porosity", "1", &Series::porosity},
+    {"Z", "1", &Series::Z},
+    {"Z_mech", "1", &Series::Z_mech},
+    {"f_sliding", "1", &Series::f_sliding},
+    {"RF", "1", &Series::RF},
+    {"RF_mech", "1", &Series::RF_mech},
+    {"kinetic_energy", "J", &Series::kinetic_energy},
+    {"unbalanced_force", "1", &Series::unbalanced_force},  // (a ratio of mean forces)
+    {"inertial_number", "1", &Series::inertial_number},
 };
 
 }  // namespace
 
 void Series::write(hid_t group) const {
   const hsize_t n = size();
-  h5::write_int64s(group, "step", step.data(), {n});
-  h5::write_int64s(group, "contacts", contacts.data(), {n});
-  h5::write_int64s(group, "sliding", sliding.data(), {n});
-  for (const Column& c : kColumns) h5::write_doubles(group, c.name, (this->*c.member).data(), {n});
-  h5::write_vec3s(group, "strain", strain);
+  h5::write_int64s(group, "step", step.data(), {n}, "1");
+  h5::write_int64s(group, "contacts", contacts.data(), {n}, "1");
+  h5::write_int64s(group, "sliding", sliding.data(), {n}, "1");
+  for (const Column& c : kColumns) h5::write_doubles(group, c.name, (this->*c.member).data(), {n}, c.units);
+  h5::write_vec3s(group, "strain", strain, "1");
   std::vector<double> flat(9 * n);
   for (std::size_t k = 0; k < n; ++k)
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) flat[9 * k + 3 * r + c] = stress[k](r, c);
-  h5::write_doubles(group, "stress", flat.data(), {n, 3, 3});
-  for (std::size_t k = 0; k < extra.size(); ++k) h5::write_doubles(group, extra_names[k], extra[k].data(), {n});
-  if (!extra_names.empty()) {
+  h5::write_doubles(group, "stress", flat.data(), {n, 3, 3}, "Pa");
+  for (std::size_t k = 0; k < extra.size(); ++k)
+    h5::write_doubles(group, extra_columns[k].name, extra[k].data(), {n}, extra_columns[k].units);
+  if (!extra_columns.empty()) {
     std::string names;
-    for (const std::string& name : extra_names) names += (names.empty() ? "" : ",") + name;
+    for (const SeriesColumn& c : extra_columns) names += (names.empty() ? "" : ",") + c.name;
     h5::write_attr(group, "extra", names);
   }
 }
@@ -102,8 +117,13 @@ void Series::read(hid_t group) {
       start = comma + 1;
     }
   }
-  set_extra_columns(names);
-  for (std::size_t k = 0; k < names.size(); ++k) extra[k] = h5::read_doubles(group, names[k], {n});
+  // (Their units: set_extra_columns, from the run's loading and measurements.)
+  extra_columns.clear();
+  extra.clear();
+  for (const std::string& name : names) {
+    extra_columns.push_back({name, ""});
+    extra.push_back(h5::read_doubles(group, name, {n}));
+  }
 }
 
 }  // namespace qs

@@ -53,17 +53,19 @@ void write_snapshot(hid_t parent, const std::string& name, const Snapshot& snap)
   h5::write_attr(g, "time", snap.time);
   h5::write_attr(g, "eps_dev", snap.eps_dev);
   h5::write_attr(g, "RF", snap.RF);
-  h5::write_mat3(g, "h", snap.h);
+  h5::write_mat3(g, "h", snap.h, "m");
   const hsize_t n = snap.radius.size(), c = snap.normal_force.size();
-  h5::write_vec3s(g, "position", snap.position);
-  h5::write_doubles(g, "radius", snap.radius.data(), {n});
-  h5::write_vec3s(g, "velocity", snap.velocity);
-  h5::write_vec3s(g, "angular_velocity", snap.angular_velocity);
-  h5::write_int64s(g, "pairs", snap.pairs.data(), {c, 2});
-  h5::write_vec3s(g, "branch", snap.branch);
-  h5::write_doubles(g, "normal_force", snap.normal_force.data(), {c});
-  h5::write_vec3s(g, "tangential_force", snap.tangential_force);
-  h5::write_int8s(g, "sliding", snap.sliding.data(), {c});
+  // The arrays deflated: snapshots are most of a run file.
+  constexpr h5::Storage z = h5::Storage::deflated;
+  h5::write_vec3s(g, "position", snap.position, "m", z);
+  h5::write_doubles(g, "radius", snap.radius.data(), {n}, "m", z);
+  h5::write_vec3s(g, "velocity", snap.velocity, "m/s", z);
+  h5::write_vec3s(g, "angular_velocity", snap.angular_velocity, "rad/s", z);
+  h5::write_int64s(g, "pairs", snap.pairs.data(), {c, 2}, "1", z);
+  h5::write_vec3s(g, "branch", snap.branch, "m", z);
+  h5::write_doubles(g, "normal_force", snap.normal_force.data(), {c}, "N", z);
+  h5::write_vec3s(g, "tangential_force", snap.tangential_force, "N", z);
+  h5::write_int8s(g, "sliding", snap.sliding.data(), {c}, "1", z);
 }
 
 Snapshot read_snapshot(hid_t g) {

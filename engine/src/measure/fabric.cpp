@@ -24,8 +24,8 @@ double deviatoric_fabric(const Mat3& phi) {
   return 7.5 * std::sqrt(1.5 * (dev.array() * dev.array()).sum());
 }
 
-std::vector<std::string> FabricMeasurement::columns() const {
-  return {"fabric_11", "fabric_22", "fabric_33", "fabric_anisotropy"};
+std::vector<SeriesColumn> FabricMeasurement::columns() const {
+  return {{"fabric_11", "1"}, {"fabric_22", "1"}, {"fabric_33", "1"}, {"fabric_anisotropy", "1"}};
 }
 
 std::vector<double> FabricMeasurement::values(const System& system) const {

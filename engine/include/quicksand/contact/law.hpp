@@ -31,6 +31,7 @@ struct HistoryField {
   const char* name;
   Kind kind;
   std::size_t offset;  // in ContactState
+  const char* units;   // the dataset's units attribute ("N", "1", ...)
 };
 
 // A law without settings of its own (it takes its parameters from the material).

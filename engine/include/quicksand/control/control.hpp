@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "quicksand/io/hdf5.hpp"
+#include "quicksand/measure/series_column.hpp"
 #include "quicksand/types.hpp"
 
 namespace qs {
@@ -52,8 +53,8 @@ class Control {
   virtual std::optional<Mat3> next_cell(const System&) const { return std::nullopt; }
 
   // What the control adds to every row of the run's series (e.g. the cycle
-  // number): names fixed for the run, values at each output.
-  virtual std::vector<std::string> series_names() const { return {}; }
+  // number): columns (names and units) fixed for the run, values at each output.
+  virtual std::vector<SeriesColumn> series_columns() const { return {}; }
   virtual std::vector<double> series_values() const { return {}; }
   // Its state in a checkpoint, and back: a resumed run continues exactly.
   virtual void save(hid_t) const {}

@@ -50,7 +50,7 @@ class CyclicUndrained final : public Control {
   bool marks_state() const override { return reversed_; }
   bool finished() const override;
   bool keeps_volume() const override { return true; }
-  std::vector<std::string> series_names() const override { return {"cycle", "reversals"}; }
+  std::vector<SeriesColumn> series_columns() const override { return {{"cycle", "1"}, {"reversals", "1"}}; }
   std::vector<double> series_values() const override;
   void save(hid_t group) const override;
   void restore(hid_t group) override;

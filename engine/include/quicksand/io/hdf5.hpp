@@ -50,7 +50,25 @@ Handle create_group(hid_t parent, const std::string& name);
 Handle open_group(hid_t parent, const std::string& name);
 bool exists(hid_t parent, const std::string& path);
 
-// Row-major arrays with explicit dims.
+// How a dataset is stored: contiguous, or in chunks compressed with
+// deflate (after byte shuffling) for the large arrays written once and read
+// whole (snapshots). Readers, the engine's and h5py, read both alike.
+enum class Storage { contiguous, deflated };
+
+// Row-major arrays with explicit dims. Every dataset the engine writes names
+// its units in a string attribute `units` (SI: "m", "Pa", "N m", "1/s"; "1"
+// for a dimensionless quantity, a count, an index or a flag), given at the
+// write call; docs/file_formats.md lists them.
+void write_doubles(hid_t parent, const std::string& name, const double* data,
+                   const std::vector<hsize_t>& dims, const std::string& units,
+                   Storage storage = Storage::contiguous);
+void write_int64s(hid_t parent, const std::string& name, const std::int64_t* data,
+                  const std::vector<hsize_t>& dims, const std::string& units,
+                  Storage storage = Storage::contiguous);
+void write_int8s(hid_t parent, const std::string& name, const std::int8_t* data,
+                 const std::vector<hsize_t>& dims, const std::string& units,
+                 Storage storage = Storage::contiguous);
+// Without units: for tests that craft input files only.
 void write_doubles(hid_t parent, const std::string& name, const double* data,
                    const std::vector<hsize_t>& dims);
 void write_int64s(hid_t parent, const std::string& name, const std::int64_t* data,
@@ -81,10 +99,13 @@ double read_attr_double(hid_t obj, const std::string& name);
 std::int64_t read_attr_int(hid_t obj, const std::string& name);
 std::string read_attr_string(hid_t obj, const std::string& name);
 
-// Convenience for Vec3 / Mat3 arrays.
-void write_vec3s(hid_t parent, const std::string& name, const std::vector<Vec3>& v);
+// Convenience for Vec3 / Mat3 arrays (N x 3, 3 x 3), with units as above.
+void write_vec3s(hid_t parent, const std::string& name, const std::vector<Vec3>& v, const std::string& units,
+                 Storage storage = Storage::contiguous);
+void write_mat3(hid_t parent, const std::string& name, const Mat3& m, const std::string& units);
+void write_vec3s(hid_t parent, const std::string& name, const std::vector<Vec3>& v);  // (tests)
+void write_mat3(hid_t parent, const std::string& name, const Mat3& m);                // (tests)
 std::vector<Vec3> read_vec3s(hid_t parent, const std::string& name, std::size_t n);
-void write_mat3(hid_t parent, const std::string& name, const Mat3& m);
 Mat3 read_mat3(hid_t parent, const std::string& name);
 
 }  // namespace qs::h5

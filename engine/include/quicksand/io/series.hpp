@@ -7,6 +7,7 @@
 
 #include "quicksand/io/hdf5.hpp"
 #include "quicksand/measure/observables.hpp"
+#include "quicksand/measure/series_column.hpp"
 
 namespace qs {
 
@@ -16,12 +17,15 @@ struct Series {
       kinetic_energy, unbalanced_force, inertial_number;
   std::vector<Vec3> strain;
   std::vector<Mat3> stress;
-  // What the run's loading adds to every row (Control::series_names), by name.
-  std::vector<std::string> extra_names;
+  // What the run's loading and measurements add to every row
+  // (Control::series_columns, Measurement::columns), with their values.
+  std::vector<SeriesColumn> extra_columns;
   std::vector<std::vector<double>> extra;
 
   std::size_t size() const { return step.size(); }
-  void set_extra_columns(std::vector<std::string> names);
+  // The run's extra columns. A series read from a checkpoint keeps its rows:
+  // it must hold the same columns (their units come from here, not the file).
+  void set_extra_columns(std::vector<SeriesColumn> columns);
   void append(const Observables& o, const std::vector<double>& extra_values = {});
   void write(hid_t group) const;
   void read(hid_t group);  // for resuming from a checkpoint (the extra columns too)

@@ -21,7 +21,7 @@ class FabricMeasurement final : public Measurement {
   static constexpr const char* name = "fabric";
   static constexpr const char* description =
       "contact-normal fabric phi = <n n>: columns fabric_11, fabric_22, fabric_33, fabric_anisotropy (a_d)";
-  std::vector<std::string> columns() const override;
+  std::vector<SeriesColumn> columns() const override;
   std::vector<double> values(const System& system) const override;
 };
 

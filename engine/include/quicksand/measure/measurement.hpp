@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "quicksand/measure/series_column.hpp"
+
 namespace qs {
 
 class System;
@@ -15,7 +17,7 @@ class System;
 class Measurement {
  public:
   virtual ~Measurement() = default;
-  virtual std::vector<std::string> columns() const = 0;
+  virtual std::vector<SeriesColumn> columns() const = 0;  // names and units
   virtual std::vector<double> values(const System& system) const = 0;
 };
 

@@ -99,10 +99,10 @@ struct MindlinDeresiewicz {
   // The branch memory: the axis of the branches and the forces at the last
   // reversals (signed along it), and the branch.
   static constexpr std::array<HistoryField, 4> history{{
-      {"axis", HistoryField::Kind::vector, offsetof(ContactState, axis)},
-      {"t_star", HistoryField::Kind::scalar, offsetof(ContactState, t_star)},
-      {"t_2star", HistoryField::Kind::scalar, offsetof(ContactState, t_2star)},
-      {"mode", HistoryField::Kind::small_int, offsetof(ContactState, mode)},
+      {"axis", HistoryField::Kind::vector, offsetof(ContactState, axis), "1"},
+      {"t_star", HistoryField::Kind::scalar, offsetof(ContactState, t_star), "N"},
+      {"t_2star", HistoryField::Kind::scalar, offsetof(ContactState, t_2star), "N"},
+      {"mode", HistoryField::Kind::small_int, offsetof(ContactState, mode), "1"},
   }};
   static constexpr double kLoading = 0, kUnloading = 1, kReloading = 2;  // HistoryBlock::mode
 
