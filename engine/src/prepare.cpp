@@ -16,6 +16,7 @@
 #include "quicksand/io/checksum.hpp"
 #include "quicksand/io/output_lock.hpp"
 #include "quicksand/io/sample.hpp"
+#include "quicksand/job_log.hpp"
 #include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/stress.hpp"
 #include "quicksand/progress.hpp"
@@ -148,17 +149,18 @@ PrepareTrial run_trial(const PrepareConfig& c, const std::vector<double>& radii,
   t.compaction_capped = !a.converged && !a.stopped;
   t.converged = b.converged && held.converged && t.kinetic_energy_ratio < kMaxKineticEnergyRatio;
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // One line per trial, also with --quiet (which silences only the progress line).
-  std::fprintf(stderr,
-               "trial mu_c=%.4f: porosity %.5f (%.5f after compaction%s, %.5f when loaded), p' %.2f kPa, "
-               "(s1-s3)/p %.4f, unbalanced %.4f, KE/elastic %.1e, max inertial number %.1e, %lld steps "
-               "(gas %lld, compaction %lld%s, re-equilibration %lld, at rest %lld), %.1f s%s\n",
-               mu_c, t.porosity, t.compaction_porosity, t.arrested ? ", arrested" : "", t.load_porosity,
-               t.mean_stress / 1e3, t.stress_anisotropy, t.unbalanced_force, t.kinetic_energy_ratio,
-               t.max_inertial_number, static_cast<long long>(t.steps), static_cast<long long>(gas_steps),
-               static_cast<long long>(a.steps), t.compaction_capped ? " at the cap" : "",
-               static_cast<long long>(b.steps), static_cast<long long>(held.steps), t.seconds,
-               t.converged ? "" : " (not converged)");
+  // One line per trial (none with --quiet: job_log.hpp).
+  if (!quiet)
+    std::fprintf(stderr,
+                 "trial mu_c=%.4f: porosity %.5f (%.5f after compaction%s, %.5f when loaded), p' %.2f kPa, "
+                 "(s1-s3)/p %.4f, unbalanced %.4f, KE/elastic %.1e, max inertial number %.1e, %lld steps "
+                 "(gas %lld, compaction %lld%s, re-equilibration %lld, at rest %lld), %.1f s%s\n",
+                 mu_c, t.porosity, t.compaction_porosity, t.arrested ? ", arrested" : "", t.load_porosity,
+                 t.mean_stress / 1e3, t.stress_anisotropy, t.unbalanced_force, t.kinetic_energy_ratio,
+                 t.max_inertial_number, static_cast<long long>(t.steps), static_cast<long long>(gas_steps),
+                 static_cast<long long>(a.steps), t.compaction_capped ? " at the cap" : "",
+                 static_cast<long long>(b.steps), static_cast<long long>(held.steps), t.seconds,
+                 t.converged ? "" : " (not converged)");
   if (keep) *keep = std::move(s);
   return t;
 }
@@ -203,6 +205,8 @@ int prepare_command(const std::string& config_path, const std::string& output_pa
   const OutputLock lock(output_path);
   lock.remove_stale_temporaries(output_path, {config_path});
   const auto start = std::chrono::steady_clock::now();
+  const JobLog log("dem prepare", quiet, start);
+  log.start(describe_prepare(config_path, output_path, c, threads.value_or(c.engine.threads)));
   PrepareResult r = prepare_sample(c, quiet);
   const PrepareTrial& chosen = r.trials[r.chosen];
   if (!chosen.converged)
@@ -248,6 +252,7 @@ int prepare_command(const std::string& config_path, const std::string& output_pa
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   write_file_atomically(output_path, sealed_bytes(file));
+  log.done(describe_prepare_end(output_path, r));
   return 0;
 }
 

@@ -23,6 +23,7 @@
 #include "quicksand/io/snapshot.hpp"
 #include "quicksand/measure/coordination.hpp"
 #include "quicksand/measure/strain.hpp"
+#include "quicksand/job_log.hpp"
 #include "quicksand/progress.hpp"
 #include "quicksand/run_end_check.hpp"
 #include "quicksand/version.hpp"
@@ -209,6 +210,8 @@ int run_command(const RunOptions& opt) {
     for (const SeriesColumn& column : measurements.back()->columns()) extra_columns.push_back(column);
   }
   series.set_extra_columns(extra_columns);  // (a resumed series keeps its rows)
+  const JobLog log("dem run", opt.quiet, started);
+  log.start(describe_run(opt, cfg, sys, *control, threads, resuming));
   const auto extra_values = [&]() {
     std::vector<double> v = control->series_values();
     for (const auto& m : measurements)
@@ -347,6 +350,7 @@ int run_command(const RunOptions& opt) {
                 " is kept: free space and continue with --resume");
   }
   std::remove(checkpoint.c_str());
+  log.done(describe_run_end(opt, sys, series, snapshots.size()));
   if (opt.times) {
     times.final_write = since(write_started);
     times.total = since(started);

@@ -10,6 +10,14 @@ from engine_samples import DEM, prepare_sample
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
 
+def error_lines(stderr):
+    """The error lines of a run's stderr: anything else is the log's first line
+    (what runs, job_log.hpp), printed before the run went wrong."""
+    lines = stderr.strip().splitlines()
+    assert all(line.startswith("dem: error") for line in lines[1:]), stderr
+    return [line for line in lines if line.startswith("dem: error")]
+
+
 @pytest.fixture(scope="module")
 def sample(tmp_path_factory):
     return prepare_sample(tmp_path_factory.mktemp("guards"), [0.28e-3, 0.30e-3], [60, 60], seed=5)
@@ -41,7 +49,7 @@ def test_gross_overlap_is_stopped(tmp_path):
     r = subprocess.run([str(DEM), "run", str(run_config(tmp_path)), "--sample", str(sample), "-o", str(out)],
                        capture_output=True, text=True)
     assert r.returncode != 0
-    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert len(error_lines(r.stderr)) == 1, r.stderr
     assert "particles 0 and 1 overlap by 0.2" in r.stderr and "step 0" in r.stderr
     assert "guards.max_overlap_fraction" in r.stderr  # names the key that would let it pass
     assert not out.exists()
@@ -90,7 +98,7 @@ def test_unstable_time_step_is_stopped(sample, tmp_path, dt, expected):
     r = subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out)],
                        capture_output=True, text=True)
     assert r.returncode != 0
-    lines = r.stderr.strip().splitlines()
+    lines = error_lines(r.stderr)
     assert len(lines) == 1, r.stderr
     assert any(e in lines[0] for e in expected) and "step" in lines[0]
     assert not out.exists()
