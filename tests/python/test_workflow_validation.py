@@ -196,7 +196,8 @@ def _workdir(dest: Path, dem: str | None = None) -> Path:
     (dest / "paper").mkdir()
     (dest / "paper" / "claims.yaml").write_text("claims: []\n")
     for target in TARGETS:
-        shutil.copy(ROOT / target, dest / target)
+        if (ROOT / target).exists():  # (a missing one: test_every_target_has_its_stand_in)
+            shutil.copy(ROOT / target, dest / target)
     if dem is not None:
         (dest / "build" / "bin").mkdir(parents=True)
         (dest / "build" / "bin" / "dem").write_text(dem)
@@ -291,22 +292,24 @@ def test_the_plan_is_printed_under_a_dry_run(wd):
                  r"~[\d.]+ min of engine time at \d+ ns .*, ~[\d.]+ min with 2 jobs at a time; "
                  r"disk ~(\d+) MB in results/ci/ \(estimated from the file layout", plan[0])
     assert m, plan[0]
-    # the CI variant's files took 7.3 MB (3 samples of 0.48 MB, 6 runs of 1.0-1.3 MB)
-    assert 5 <= int(m.group(2)) <= 12
+    # the CI variant's files took 8.4 MB (3 samples of 0.48-0.50 MB, 6 runs of 1.0-1.28 MB)
+    assert 7 <= int(m.group(2)) <= 10
     quiet = snakemake(wd, "-n", "--quiet", "--configfile", "config/ci.yaml")
     assert "plan: 9 engine jobs" in quiet.stdout
 
 
 def test_disk_model_against_the_engines_files():
-    """The model against the sizes of this engine's files: a paper-size sample
-    3.23 MB and UTC run 12.1 MB (n = 0.425: 15 snapshots, 1 291 rows), a
-    CI-size sample 0.48 MB and run 1.0-1.28 MB (6 snapshots, 146 rows)."""
-    assert je.sample_bytes(3600) / 1e6 == pytest.approx(3.23, rel=0.05)
+    """The model against the sizes of this engine's files: the paper's samples
+    3.23-3.38 MB and runs 12.1-16.9 MB (15 snapshots, 1 291 rows; 198 MB in
+    all), the CI config's samples 0.48-0.50 MB and runs 1.0-1.28 MB (6
+    snapshots, 146 rows)."""
+    assert je.sample_bytes(3600) / 1e6 == pytest.approx(3.31, rel=0.03)
     paper = {"stop": {"eps_dev": 0.30}, "output": {"every_strain": 1e-3, "fine": {"until_eps_dev": 0.01, "every_strain": 1e-5}},
              "snapshots": {"at_eps_dev": [0.0, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.04, 0.06, 0.08, 0.10,
                                           0.15, 0.20, 0.25, 0.30]}}
     assert je.output_rows(paper, 40000) == 1291
-    assert je.run_bytes(paper, 3600, 40000) / 1e6 == pytest.approx(13.0, rel=0.15)
+    assert je.run_bytes(paper, 3600, 40000) / 1e6 == pytest.approx(14.8, rel=0.05)
+    assert (6 * je.sample_bytes(3600) + 12 * je.run_bytes(paper, 3600, 40000)) / 1e6 == pytest.approx(198, rel=0.05)
     ci = {"stop": {"eps_dev": 0.05}, "output": {"every_strain": 1e-3, "fine": {"until_eps_dev": 0.005, "every_strain": 5e-5}},
           "snapshots": {"at_eps_dev": [0.0, 0.001, 0.005, 0.01, 0.02, 0.05]}}
     assert je.output_rows(ci, 10000) == 146
