@@ -292,28 +292,28 @@ def test_the_plan_is_printed_under_a_dry_run(wd):
                  r"~[\d.]+ min of engine time at \d+ ns .*, ~[\d.]+ min with 2 jobs at a time; "
                  r"disk ~(\d+) MB in results/ci/ \(estimated from the file layout", plan[0])
     assert m, plan[0]
-    # the CI variant's files took 8.4 MB (3 samples of 0.48-0.50 MB, 6 runs of 1.0-1.28 MB)
-    assert 7 <= int(m.group(2)) <= 10
+    # the CI variant's files took 7.7 MB (3 samples of 0.48-0.50 MB, 6 runs of 0.92-1.13 MB)
+    assert 6 <= int(m.group(2)) <= 9
     quiet = snakemake(wd, "-n", "--quiet", "--configfile", "config/ci.yaml")
     assert "plan: 9 engine jobs" in quiet.stdout
 
 
 def test_disk_model_against_the_engines_files():
-    """The model against the sizes of this engine's files: the paper's samples
-    3.23-3.38 MB and runs 12.1-16.9 MB (15 snapshots, 1 291 rows; 198 MB in
-    all), the CI config's samples 0.48-0.50 MB and runs 1.0-1.28 MB (6
-    snapshots, 146 rows)."""
+    """The model against the sizes of this engine's files (snapshots
+    compressed): the paper's samples 3.23-3.38 MB and UTC runs 10.2 MB (n =
+    0.425) and 13.5 MB (n = 0.405; 15 snapshots, 1 291 rows), the CI
+    config's samples 0.48-0.50 MB and runs 0.92-1.13 MB (6 snapshots, 146
+    rows)."""
     assert je.sample_bytes(3600) / 1e6 == pytest.approx(3.31, rel=0.03)
     paper = {"stop": {"eps_dev": 0.30}, "output": {"every_strain": 1e-3, "fine": {"until_eps_dev": 0.01, "every_strain": 1e-5}},
              "snapshots": {"at_eps_dev": [0.0, 0.0005, 0.001, 0.002, 0.005, 0.01, 0.02, 0.04, 0.06, 0.08, 0.10,
                                           0.15, 0.20, 0.25, 0.30]}}
     assert je.output_rows(paper, 40000) == 1291
-    assert je.run_bytes(paper, 3600, 40000) / 1e6 == pytest.approx(14.8, rel=0.05)
-    assert (6 * je.sample_bytes(3600) + 12 * je.run_bytes(paper, 3600, 40000)) / 1e6 == pytest.approx(198, rel=0.05)
+    assert 10.2 <= je.run_bytes(paper, 3600, 40000) / 1e6 <= 13.5
     ci = {"stop": {"eps_dev": 0.05}, "output": {"every_strain": 1e-3, "fine": {"until_eps_dev": 0.005, "every_strain": 5e-5}},
           "snapshots": {"at_eps_dev": [0.0, 0.001, 0.005, 0.01, 0.02, 0.05]}}
     assert je.output_rows(ci, 10000) == 146
-    assert 1.0 <= je.run_bytes(ci, 505, 10000) / 1e6 <= 1.28
+    assert 0.92 <= je.run_bytes(ci, 505, 10000) / 1e6 <= 1.13
 
 
 def test_the_report_goes_with_the_results_directory(wd, tmp_path):

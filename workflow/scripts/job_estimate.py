@@ -152,13 +152,14 @@ def seconds(steps: int, particles: int, ns: float) -> float:
 # neighbour pairs and their contact history); a run's series rows, its
 # snapshots (particles and contacts) and its final state. The coefficients
 # are those of this engine's files (the paper's and the CI config's: a sample
-# 890-940 bytes a sphere, a snapshot 80 bytes a sphere and 73 a contact, 1-2
-# contacts a sphere; a series row of 33 columns); where engine files have
+# 890-940 bytes a sphere; a snapshot 80 bytes a sphere and 73 a contact, 1-2
+# contacts a sphere, stored gzip-compressed in about 0.8 of that; a series
+# row of 33 columns); where engine files have
 # already been written in the results directory, their sizes against the
 # model correct it (compression, other measurements or contact laws).
 
 SAMPLE_BYTES_PER_PARTICLE = 910.0
-SNAPSHOT_BYTES_PER_PARTICLE = 205.0
+SNAPSHOT_BYTES_PER_PARTICLE = 160.0
 ROW_BYTES = 264.0
 FILE_BYTES = 25e3  # attributes, config text, HDF5's own structures
 
