@@ -40,6 +40,7 @@ engine:
     tangential: mindlin_deresiewicz
   timestep:
     rayleigh_fraction: 0.2
+shear_timestep: {method: stiffness}
 
 # The paper's distribution scaled by 0.14 (505 spheres; the two 0.25/0.33 mm
 # spheres round to none and are dropped).
@@ -60,7 +61,7 @@ shear:
 studies:
   sweep: [0.4095]
   rate:
-    factors: [1, 0.5]
+    factors: [1, 0.5, 0.25]     # two slower factors: the convergence verdict has a pair to judge
     replicates: 2
     convergence: {onset: 0.25, peak_q: 0.15, min_rf_eps_dev: 0.02}
   replicates:
@@ -69,6 +70,9 @@ studies:
     laws: [mindlin_deresiewicz, mindlin_noslip]
   preparation:
     protocols: [arrested, converged]
+  timestep:
+    methods: [{rayleigh_fraction: 0.2}, {method: stiffness}]
+    replicates: 2
 
 # The tests beyond the paper, small: two CSRs on the loosest and the densest
 # sample for a few cycles, and a short drained run of each.

@@ -52,6 +52,11 @@ engine:
   timestep:
     rayleigh_fraction: 0.2      # dt = fraction * Rayleigh time (or {dt: seconds})
 
+# The shear runs' time step (the preparation keeps engine.timestep): from the
+# contacts' stiffness, recomputed every 100 steps (docs/config.md); the
+# timestep study compares it with the Rayleigh fraction.
+shear_timestep: {method: stiffness}
+
 # Size distribution: diameters (m) and exact counts (3600 spheres, the paper's).
 particles:
   diameters: [0.25e-3, 0.26e-3, 0.27e-3, 0.28e-3, 0.29e-3, 0.30e-3, 0.31e-3, 0.32e-3, 0.33e-3]
@@ -89,8 +94,11 @@ studies:
   # locate where the response changes class.
   sweep: [0.4165, 0.4095, 0.4025]
   rate:
-    factors: [1, 0.3, 0.1]     # on every strain path's rates
+    factors: [1, 0.1, 0.03, 0.01]   # on every strain path's rates, down to where the two slowest agree
     replicates: 3              # sets of independent samples (set 1: the base samples)
+    # Two rates agree on a quantity when their medians differ by no more than
+    # the replicate sets' scatter; these are the floors where the sets agree
+    # closer than that (relative for onset and peak q, absolute in eps_dev).
     convergence: {onset: 0.25, peak_q: 0.15, min_rf_eps_dev: 0.02}
   replicates:
     count: 3
@@ -98,6 +106,14 @@ studies:
     laws: [mindlin_deresiewicz, mindlin_noslip]
   preparation:
     protocols: [arrested, converged]
+  # The time step: the Rayleigh fraction against the contact-stiffness step
+  # (engine timestep objects; docs/config.md), on the base samples.
+  timestep:
+    methods:
+      - {rayleigh_fraction: 0.2}
+      - {method: stiffness}
+      - {method: stiffness, stiffness: {safety: 0.25}}
+    replicates: 3              # the replicates' scatter is what two time steps must agree within
 
 # Beyond the paper: cyclic undrained tests (snakemake -j2 cyclic), every CSR on
 # each replicate sample of each porosity (replicate 1 is the base sample, 2 and

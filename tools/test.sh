@@ -35,9 +35,16 @@ for plan in sorted(glob.glob("results/ci/studies/*/plan.json")):
     p = json.load(open(plan))
     if "conditions" in p:
         rows = list(csv.DictReader(open(f"{d}/claims_matrix.csv")))
-        want = claims * len(p["conditions"])
+        # (The rate study adds its column at the converged rate.)
+        want = claims * (len(p["conditions"]) + (p["study"] == "rate"))
         assert len(rows) == want and all(r["holds"] in ("true", "false", "") for r in rows), (d, len(rows), want)
         print(f"{d}: {len(rows)} claim x condition cells")
+        if p["study"] == "rate":
+            conv = list(csv.DictReader(open(f"{d}/convergence.csv")))
+            assert conv and all(r["converged"] in ("True", "False") for r in conv), d
+        if p["study"] == "timestep":
+            agree = list(csv.DictReader(open(f"{d}/agreement.csv")))
+            assert agree and all(r["agree"] in ("True", "False") for r in agree), d
     else:
         runs = list(csv.DictReader(open(f"{d}/runs.csv")))
         assert len(runs) == len(p["runs"]), d

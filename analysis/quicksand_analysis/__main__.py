@@ -133,7 +133,8 @@ def _write_csv(file, rows, columns=None):
 
 def cmd_study(args):
     from .claims import load_claims
-    from .study import MATRIX_COLUMNS, convergence_rows, evaluate_study, load_plan, matrix_rows, summary_rows
+    from .agreement import convergence_rows, converged_matrix_rows, timestep_rows
+    from .study import MATRIX_COLUMNS, evaluate_study, load_plan, matrix_rows, summary_rows
     from .study import transition_rows
     from .study_figures import write_study_figures
     from .study_report import save_result, write_study_report
@@ -143,10 +144,13 @@ def cmd_study(args):
     result = evaluate_study(plan, args.claims, args.smooth)
     out = args.outdir
     os.makedirs(out, exist_ok=True)
-    _write_csv(os.path.join(out, "claims_matrix.csv"), matrix_rows(result), list(MATRIX_COLUMNS))
+    extra = converged_matrix_rows(result) if result.study == "rate" else []
+    _write_csv(os.path.join(out, "claims_matrix.csv"), matrix_rows(result) + extra, list(MATRIX_COLUMNS))
     _write_csv(os.path.join(out, "summary.csv"), summary_rows(result))
     if result.study == "rate":
         _write_csv(os.path.join(out, "convergence.csv"), convergence_rows(result))
+    if result.study == "timestep":
+        _write_csv(os.path.join(out, "agreement.csv"), timestep_rows(result))
     if result.study in ("rate", "preparation"):
         _write_csv(os.path.join(out, "transitions.csv"), transition_rows(result))
     figures = write_study_figures(result, os.path.join(out, "figures"))

@@ -31,7 +31,7 @@ REQUIRED_SERIES = ("step", "time", "strain", "stress", "p", "q", "eps_dev",
 """Series the analysis needs; a run file without any of them is rejected."""
 
 OPTIONAL_SERIES = ("eps_vol", "porosity", "contacts", "sliding", "Z_mech",
-                   "RF_mech", "kinetic_energy", "unbalanced_force", "inertial_number")
+                   "RF_mech", "kinetic_energy", "unbalanced_force", "inertial_number", "dt")
 """The rest of a run file's standard series; read when present (the engine writes them all)."""
 
 STRAIN_COLUMNS = ("e1", "e2", "e3")

@@ -10,9 +10,9 @@ the number that decides it (``claims.DECIDING``).
 Per run the same numbers as the base report (onset, peak q, minimum RF and
 where, class), with the run's inertial number and its structure at the start
 (Z, rattlers); per condition, path and porosity their median and range over
-the replicate sets. The rate study also says, per quantity, whether the two
-slowest rates agree within the configured tolerances; the rate and
-preparation studies say between which porosities the class changes.
+the replicate sets. Whether two conditions agree (the rate study's two
+slowest rates, the time steps) is agreement.py's; the rate and preparation
+studies say between which porosities the class changes.
 """
 
 import collections
@@ -236,60 +236,6 @@ def summary_rows(result):
         for q in SUMMARY_QUANTITIES:
             row[f"{q}_median"], row[f"{q}_min"], row[f"{q}_max"] = _stats([getattr(r, q) for r in runs])
         rows.append(row)
-    return rows
-
-
-# ------------------------------------------------------------- convergence
-
-
-CONVERGENCE_DEFAULTS = {"onset": 0.25, "peak_q": 0.15, "min_rf_eps_dev": 0.02}
-
-
-def _relative(a, b):
-    scale = max(abs(a), abs(b))
-    return 0.0 if scale == 0 else abs(a - b) / scale
-
-
-def convergence_rows(result):
-    """Rate study: for each path and porosity and each quantity, whether the two
-    slowest conditions agree (medians over the replicate sets)."""
-    tol = dict(CONVERGENCE_DEFAULTS, **(result.settings.get("convergence") or {}))
-    by_value = sorted(result.conditions, key=lambda c: float(c["value"]))
-    if len(by_value) < 2:
-        return []
-    slowest, next_slowest = by_value[0]["key"], by_value[1]["key"]
-    groups = group_runs(result)
-    rows = []
-    for (cond, path, porosity), runs in groups.items():
-        if cond != slowest or (next_slowest, path, porosity) not in groups:
-            continue
-        other = groups[(next_slowest, path, porosity)]
-        pair = {}
-        for name, runs_ in (("slowest", runs), ("next", other)):
-            onsets = [r.onset for r in runs_]
-            pair[name] = {
-                "onset": _stats(onsets)[0], "never": all(math.isnan(o) for o in onsets),
-                "peak_q": _stats([r.peak_q for r in runs_])[0],
-                "min_rf_eps_dev": _stats([r.min_rf_eps_dev for r in runs_])[0],
-                "class": majority_class(runs_)}
-        a, b = pair["slowest"], pair["next"]
-        if a["never"] or b["never"]:
-            onset_ok = a["never"] and b["never"]
-        else:
-            onset_ok = _relative(a["onset"], b["onset"]) <= tol["onset"]
-        checks = [
-            ("RF < 1 onset", b["onset"], a["onset"], onset_ok, f"relative difference <= {tol['onset']:g}"),
-            ("peak q (kPa)", b["peak_q"] / 1e3, a["peak_q"] / 1e3, _relative(a["peak_q"], b["peak_q"]) <= tol["peak_q"],
-             f"relative difference <= {tol['peak_q']:g}"),
-            ("class", b["class"], a["class"], a["class"] == b["class"], "the same majority class"),
-            ("eps_dev of the minimum RF", b["min_rf_eps_dev"], a["min_rf_eps_dev"],
-             abs(a["min_rf_eps_dev"] - b["min_rf_eps_dev"]) <= tol["min_rf_eps_dev"],
-             f"absolute difference <= {tol['min_rf_eps_dev']:g}"),
-        ]
-        for quantity, at_next, at_slowest, agree, rule in checks:
-            rows.append({"path": path, "porosity": porosity, "quantity": quantity,
-                         "next_slowest": next_slowest, "slowest": slowest, "at_next_slowest": at_next,
-                         "at_slowest": at_slowest, "converged": bool(agree), "rule": rule})
     return rows
 
 

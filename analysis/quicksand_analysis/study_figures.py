@@ -6,6 +6,10 @@ Each study draws what its axis changes:
 ``rate_stress_paths``                    q-p' at every rate, loosest and densest sample
 ``rate_onset_vs_inertial``               RF < 1 onset against the inertial number
 ``rate_sliding_vs_inertial``             sliding fraction at eps_dev 5e-4 against it
+``rate_min_rf_vs_inertial``              the minimum RF and peak q against it
+``rate_small_strain``                    f, Z and RF over the first 1 % at each rate (log strain)
+``timestep_q`` / ``timestep_rf``         the time steps side by side
+``timestep_dt``                          the step each method takes over the run
 ``replicates_rf_bands``                  RF(eps_dev): median and range over replicates
 ``tangential_q`` / ``tangential_rf``     the contact laws side by side
 ``preparation_q`` / ``preparation_rf``   the preparation protocols side by side
@@ -129,6 +133,65 @@ def rate_figures(result):
     figs["rate_sliding_vs_inertial"] = _against_inertial(
         result, lambda r: r.f_small, f"sliding fraction f at eps_dev {SMALL_STRAIN:g} (-)",
         "Sliding contacts early in the run against the inertial number", log_y=False)
+    figs["rate_min_rf_vs_inertial"] = _against_inertial(
+        result, lambda r: r.min_rf, "minimum RF (-)", "The minimum RF against the inertial number", log_y=False)
+    figs["rate_peak_q_vs_inertial"] = _against_inertial(
+        result, lambda r: r.peak_q * KPA, "peak q (kPa)", "Peak q against the inertial number", log_y=True)
+    figs.update(small_strain_by_condition(result, "rate"))
+    return figs
+
+
+def small_strain_by_condition(result, stem_prefix, until=0.01):
+    """f, Z and RF over the first `until` of eps_dev (log axis) for the loosest
+    and the densest sample, one line style per condition (replicate set 1)."""
+    porosities = _porosities(result)
+    chosen = [porosities[0], porosities[-1]] if len(porosities) > 1 else porosities
+    paths = _paths(result)
+    keys = (("f_sliding", "sliding fraction f (-)"), ("Z", "Z (-)"), ("RF", "RF (-)"))
+    fig, axes = _grid(len(keys), len(chosen) * len(paths), sharex=True)
+    columns = [(path, n) for n in chosen for path in paths]
+    for j, (path, n) in enumerate(columns):
+        for k, cond in enumerate(result.conditions):
+            run = _first_run(result, cond["key"], path, n)
+            if run is None:
+                continue
+            d = run.data[(run.data["eps_dev"] > 0) & (run.data["eps_dev"] <= until)]
+            for i, (key, _) in enumerate(keys):
+                axes[i][j].plot(d["eps_dev"], d[key], linestyle=LINESTYLES[k % len(LINESTYLES)],
+                                label=cond["label"])
+        for i, (key, ylabel) in enumerate(keys):
+            ax = axes[i][j]
+            ax.set_xscale("log")
+            if key == "RF":
+                ax.axhline(1.0, color="0.25", linewidth=1.0, linestyle=(0, (4, 2)))
+            ax.set(ylabel=ylabel)
+        axes[0][j].set_title(f"{path}, {porosity_label(n)}")
+        axes[-1][j].set_xlabel("eps_dev (-)")
+    axes[0][-1].legend(fontsize=7)
+    fig.suptitle(f"The first {until:g} of strain under each condition (log strain; replicate set 1)")
+    return {f"{stem_prefix}_small_strain": fig}
+
+
+def timestep_figures(result):
+    figs = side_by_side(result, "timestep")
+    figs.update(small_strain_by_condition(result, "timestep"))
+    porosities = _porosities(result)
+    chosen = [porosities[0], porosities[-1]] if len(porosities) > 1 else porosities
+    paths = _paths(result)
+    fig, axes = _grid(1, len(paths), sharey=True)
+    for ax, path in zip(axes[0], paths):
+        for k, cond in enumerate(result.conditions):
+            for n in chosen:
+                run = _first_run(result, cond["key"], path, n)
+                if run is None or "dt" not in run.data:
+                    continue
+                ax.plot(run.data["eps_dev"], run.data["dt"], linestyle=LINESTYLES[k % len(LINESTYLES)],
+                        label=f"{cond['label']}, {porosity_label(n)}")
+        ax.set_xscale("symlog", linthresh=0.01)
+        ax.set(title=path, xlabel="eps_dev (-, linear below 0.01)", ylabel="dt (s)")
+    axes[0][-1].legend(fontsize=7)
+    fig.suptitle("The time step over the run (loosest and densest sample)")
+    figs["timestep_dt"] = fig
     return figs
 
 
@@ -227,6 +290,8 @@ def study_figures(result):
         return replicate_bands(result)
     if result.study == "tangential":
         return side_by_side(result, "tangential")
+    if result.study == "timestep":
+        return timestep_figures(result)
     if result.study == "preparation":
         figs = side_by_side(result, "preparation")
         figs.update(preparation_structure(result))

@@ -14,13 +14,15 @@ from .atomic import write_text
 from .claims import DECIDING
 from .errors import AnalysisError
 from .report import render_html, render_markdown
-from .study import ClaimCell, RunNumbers, StudyResult, convergence_rows, summary_rows, transition_rows
+from .agreement import CONVERGED, converged_cells, convergence_rows, timestep_rows
+from .study import ClaimCell, RunNumbers, StudyResult, summary_rows, transition_rows
 
 AXES = {
     "rate": "the strain rate (factors on every strain path's rates; the inertial number follows)",
     "replicates": "independent samples of the same porosities (other gas seeds, each calibrated)",
     "tangential": "the tangential contact law, on the same samples",
     "preparation": "the preparation protocol, for the same target porosities",
+    "timestep": "the time step (a fraction of the Rayleigh time, or the contacts' stiffness step), same samples",
 }
 
 PAPER_TRANSITIONS = (
@@ -64,6 +66,9 @@ def _range(row, q, fmt=".3g", scale=1.0):
 
 
 def _cell(c):
+    if c.condition == CONVERGED:
+        return ("yes" if c.holds else "no") + f" ({_g(c.value)})" if c.holds is not None else (
+            "not converged" if c.summary.startswith("not converged") else "n/a")
     if c.holds is None:
         return "n/a"
     verdict = "yes" if c.holds else "no"
@@ -74,12 +79,25 @@ def _cell(c):
 # ------------------------------------------------------------------ blocks
 
 
+def _converged_column(result):
+    """The rate study's "at the converged rate" cells, as ClaimCells."""
+    return [ClaimCell(claim=claim, condition=CONVERGED, holds=holds, held=0, tested=0, value=value,
+                      value_min=value, value_max=value, summary=note)
+            for claim, holds, value, note in converged_cells(result)]
+
+
 def matrix_blocks(results):
-    """Claims x conditions over one or several studies."""
-    columns = [(r, c) for r in results for c in r.conditions]
+    """Claims x conditions over one or several studies (the rate study with
+    its column at the converged rate)."""
+    columns, cells = [], {}
+    for r in results:
+        columns += [(r, c) for c in r.conditions]
+        extra = _converged_column(r) if r.study == "rate" else []
+        if extra:
+            columns.append((r, {"key": CONVERGED, "label": "at the converged rate"}))
+        cells.update({(r.study, c.claim, c.condition): c for c in list(r.cells) + extra})
     claims = results[0].claims
     header = ["claim"] + [c["label"] if len(results) == 1 else f"{r.study}: {c['label']}" for r, c in columns]
-    cells = {(r.study, c.claim, c.condition): c for r in results for c in r.cells}
     rows = []
     for claim_id, _, _ in claims:
         rows.append([claim_id] + [_cell(cells[(r.study, claim_id, c["key"])])
@@ -128,23 +146,53 @@ def summary_blocks(result):
                   "(ties go to the more liquefiable one); RF < 1 onset '-': RF stays >= 1 in every set.")]
 
 
+def agreement_items(rows, what_differs="differ"):
+    """Per quantity: in how many (path, porosity) the two conditions agree
+    within the replicates' scatter, and the numbers where they do not."""
+    by_quantity = {}
+    for r in rows:
+        by_quantity.setdefault(r["quantity"], []).append(r)
+    items = []
+    for quantity, rs in by_quantity.items():
+        ok = sum(r["agree"] for r in rs)
+        items.append(f"{quantity}: {rs[0]['reference']} and {rs[0]['other']} agree in {ok} of {len(rs)} "
+                     f"(path, porosity)"
+                     + ("" if ok == len(rs) else f"; they {what_differs} for " + "; ".join(
+                         f"{r['path']} n={r['porosity']:.4g} ({_g(r['at_reference'])} vs {_g(r['at_other'])}"
+                         + (f", allowed {_g(r['allowed'])} by {r['basis']}" if r["quantity"] != "class" else "")
+                         + ")" for r in rs if not r["agree"])))
+    return items
+
+
+def agreement_table(rows):
+    table = [[r["path"], f"{r['porosity']:.4g}", r["quantity"], _g(r["at_reference"]), _g(r["at_other"]),
+              _g(r["difference"]), _g(r["allowed"]), "yes" if r["agree"] else "no", r["basis"]] for r in rows]
+    return ("table", ["path", "porosity", "quantity", rows[0]["reference"], rows[0]["other"], "difference",
+                      "allowed", "agree", "by"], table)
+
+
+def timestep_blocks(result):
+    rows = timestep_rows(result)
+    if not rows:
+        return [("p", "The comparison needs two time steps or more.")]
+    blocks = [("p", "Each time step against the first listed, per path and porosity: the deciding "
+                    "quantities agree when their medians over the replicate sets differ by no more than the "
+                    "sets' scatter (or the floor, where they scatter less).")]
+    for other in dict.fromkeys(r["other"] for r in rows):
+        rs = [r for r in rows if r["other"] == other]
+        blocks += [("list", agreement_items(rs)), agreement_table(rs)]
+    return blocks
+
+
 def convergence_blocks(result):
     rows = convergence_rows(result)
     if not rows:
         return [("p", "Convergence needs two rates or more.")]
-    blocks = []
-    by_quantity = {}
-    for r in rows:
-        by_quantity.setdefault(r["quantity"], []).append(r)
     slowest, nxt = rows[0]["slowest"], rows[0]["next_slowest"]
-    items = []
-    for quantity, rs in by_quantity.items():
-        ok = sum(r["converged"] for r in rs)
-        items.append(f"{quantity}: {nxt} and {slowest} agree ({rs[0]['rule']}) in {ok} of {len(rs)} runs"
-                     + ("" if ok == len(rs) else ": not converged for " + ", ".join(
-                         f"{r['path']} n={r['porosity']:.4g} ({_g(r['at_next_slowest'])} vs "
-                         f"{_g(r['at_slowest'])})" for r in rs if not r["converged"])))
-    blocks.append(("list", items))
+    blocks = [("p", f"The two slowest rates, {nxt} and {slowest}: a quantity has converged for a path and "
+                    "porosity when their medians over the replicate sets differ by no more than the sets' "
+                    "scatter (or the floor, where they scatter less)."),
+              ("list", agreement_items(rows, "have not converged")), agreement_table(rows)]
     # The base results (factor 1) beside the slowest.
     base = [c for c in result.conditions if float(c["value"]) == 1.0]
     if base and base[0]["key"] not in (slowest, nxt):
@@ -183,6 +231,8 @@ def study_blocks(result, figures):
     blocks += [("h3", "Runs by condition")] + summary_blocks(result)
     if result.study == "rate":
         blocks += [("h3", "Convergence in the rate")] + convergence_blocks(result)
+    if result.study == "timestep":
+        blocks += [("h3", "Does the time step decide the result?")] + timestep_blocks(result)
     if result.study in ("rate", "preparation"):
         blocks += [("h3", "Where the response changes class")] + transition_blocks(result)
     blocks += [("figure", png, caption) for png, caption in figures]

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import synthetic_runs as S
-from quicksand_analysis.study import convergence_rows, evaluate_study, matrix_rows, transition_rows
+from quicksand_analysis.agreement import convergence_rows
+from quicksand_analysis.study import evaluate_study, matrix_rows, transition_rows
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CLAIMS = os.path.join(ROOT, "paper", "claims.yaml")
@@ -126,8 +127,10 @@ def test_study_and_studies_report_commands(sets, tmp_path):
                  "report.md", "report.html"):
         assert (out / name).exists(), name
     matrix = (out / "claims_matrix.csv").read_text().splitlines()
-    assert len(matrix) == 1 + 10 * 2
+    # Two rates, and the rate study's column at the converged rate.
+    assert len(matrix) == 1 + 10 * 3
     subprocess.run(cmd + ["studies-report", str(out), "--md", str(tmp_path / "all.md"), "--html",
                           str(tmp_path / "all.html")], check=True, env=env, capture_output=True)
     text = (tmp_path / "all.md").read_text()
     assert "Which claims hold, under what" in text and "C4-strength-vs-porosity" in text
+    assert "at the converged rate" in text

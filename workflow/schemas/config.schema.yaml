@@ -182,6 +182,13 @@ properties:
     type: object
     default: {}
 
+  shear_timestep:
+    description: >
+      the shear runs' time step, the engine's timestep object verbatim (e.g.
+      {method: stiffness}); null: engine.timestep, which the preparation uses
+    type: [object, "null"]
+    default: null
+
   results:
     description: output directory of the workflow (relative to the working directory)
     type: string
@@ -313,6 +320,21 @@ properties:
             minItems: 1
             default: [arrested, converged]
             items: {enum: [arrested, converged]}
+          replicates: {type: integer, minimum: 1, default: 1}
+      timestep:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          methods:
+            description: >
+              the time steps compared (each the engine's timestep object, e.g.
+              {rayleigh_fraction: 0.2}, {method: stiffness, stiffness: {safety: 0.25}});
+              the one equal to the runs' shares their files
+            type: array
+            minItems: 1
+            default: [{rayleigh_fraction: 0.2}, {method: stiffness}, {method: stiffness, stiffness: {safety: 0.25}}]
+            items: {type: object}
           replicates: {type: integer, minimum: 1, default: 1}
 
   cyclic:

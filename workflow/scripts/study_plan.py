@@ -16,6 +16,7 @@ Runs, ``results/runs/{run}.h5``::
     UTC_n0.425             a strain path on a sample, at the config's rates and law
     UTC_n0.425_r2_x0.3     ... on replicate 2, the rates times 0.3
     UTC_n0.425_mindlin-noslip   ... with another tangential law
+    UTC_n0.425_dt-stiffness0.25 ... with another time step than the runs' (shear_timestep)
     CTX_n0.425_csr0.1      a cyclic undrained triaxial test at CSR 0.1 (CPS: plane strain)
     DTC_n0.425             a drained triaxial compression (DTC_n0.425_p200kPa: another
                            lateral stress than the samples' mean stress)
@@ -29,10 +30,11 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import json
 
 import engine_config as ec
 
-STUDIES = ("rate", "replicates", "tangential", "preparation")
+STUDIES = ("rate", "replicates", "tangential", "preparation", "timestep")
 DEFAULT_PROTOCOL = "arrested"
 # The loadings beyond the paper's strain paths, each a config section of its own.
 CYCLIC_PATHS = {"triaxial": "CTX", "plane_strain": "CPS"}
@@ -50,6 +52,27 @@ def factor_label(factor: float) -> str:
 
 def law_tag(law: str) -> str:
     return law.replace("_", "-")
+
+
+def runs_timestep(config: dict) -> dict:
+    """The shear runs' time step: shear_timestep, else the engine's (which the
+    preparation keeps)."""
+    chosen = config.get("shear_timestep") or (config.get("engine") or {}).get("timestep") or {}
+    return copy.deepcopy(dict(chosen))
+
+
+def timestep_tag(timestep: dict) -> str:
+    """{rayleigh_fraction: 0.2} -> "rayleigh0.2"; {method: stiffness} -> "stiffness0.5"
+    (the engine's default safety 0.5); {dt: 0.01} -> "dt0.01"."""
+    if timestep.get("method") == "stiffness":
+        s = timestep.get("stiffness") or {}
+        tag = f"stiffness{factor_label(float(s.get('safety', 0.5)))}"
+        if "every_steps" in s:
+            tag += f"-every{int(s['every_steps'])}"
+        return tag
+    if "dt" in timestep:
+        return f"dt{float(timestep['dt']):g}"
+    return f"rayleigh{factor_label(float(timestep.get('rayleigh_fraction', 0.2)))}"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,6 +99,7 @@ class RunSpec:
     law: str | None = None  # None: the config's
     csr: float | None = None  # a cyclic test's
     lateral_stress: float | None = None  # a drained test's, when not the samples' mean stress
+    timestep: str | None = None  # JSON of the engine's timestep when not the runs' (shear_timestep)
 
     @property
     def name(self) -> str:
@@ -88,6 +112,8 @@ class RunSpec:
             name += f"_csr{factor_label(self.csr)}"
         if self.lateral_stress is not None:
             name += f"_p{factor_label(self.lateral_stress / 1e3)}kPa"
+        if self.timestep is not None:
+            name += f"_dt-{timestep_tag(json.loads(self.timestep))}"
         return name
 
 
@@ -159,6 +185,18 @@ def conditions(config: dict, name: str) -> list[Condition]:
                                 lambda path, p, r, protocol=protocol: RunSpec(
                                     path, SampleSpec(p, protocol=protocol, replicate=r))))
                 for protocol in s.get("protocols", [])]
+    if name == "timestep":
+        porosities, k = study_porosities(config, name), int(s.get("replicates", 1))
+        default = runs_timestep(config)
+        out = []
+        for ts in s.get("methods", []):
+            ts = dict(ts)
+            spec = None if timestep_tag(ts) == timestep_tag(default) and ts == default else json.dumps(ts, sort_keys=True)
+            out.append(Condition(name, timestep_tag(ts), f"time step {timestep_tag(ts)}", ts,
+                                 _sets(config, porosities, k,
+                                       lambda path, p, r, spec=spec: RunSpec(path, SampleSpec(p, replicate=r),
+                                                                             timestep=spec))))
+        return out
     raise ec.ConfigError(f"unknown study {name!r}; the studies are {', '.join(STUDIES)}")
 
 
@@ -240,13 +278,18 @@ def run_json(config: dict, run: RunSpec) -> dict:
         doc["meta"].update({"csr": run.csr} if run.csr is not None else {"lateral_stress": doc["control"]["lateral_stress"]})
     else:
         doc = ec.run_json(config, run.path, run.sample.porosity)
+    if config.get("shear_timestep"):
+        doc["timestep"] = runs_timestep(config)
+    if run.timestep is not None:
+        doc["timestep"] = json.loads(run.timestep)
     if run.rate_factor != 1.0:
         doc["control"] = ec.scale_rates(doc["control"], run.rate_factor)
     if run.law is not None:
         doc.setdefault("contact", {})["tangential"] = run.law
     doc["meta"].update({"sample": run.sample.name, "replicate": run.sample.replicate,
                         "protocol": run.sample.protocol, "rate_factor": run.rate_factor,
-                        "tangential": doc.get("contact", {}).get("tangential", "mindlin_deresiewicz")})
+                        "tangential": doc.get("contact", {}).get("tangential", "mindlin_deresiewicz"),
+                        "timestep": timestep_tag(doc.get("timestep") or {})})
     return doc
 
 

@@ -1,0 +1,99 @@
+"""Whether two conditions agree (analysis/quicksand_analysis/agreement.py),
+on synthetic replicate sets with known answers: the rate study's
+convergence verdict per quantity, porosity and path against the replicate
+sets' scatter (not a fixed tolerance alone), the "at the converged rate"
+column of the claims matrix, and the time-step study's comparison."""
+
+import math
+
+import numpy as np
+import pytest
+
+import synthetic_runs as S
+from quicksand_analysis.agreement import (CONVERGED, convergence_rows, converged_cells, converged_matrix_rows,
+                                          timestep_rows)
+from test_studies import CLAIMS, C4, plan, stronger_utc_0419
+from quicksand_analysis.study import evaluate_study
+
+
+def later_onset_utc_0419(path, n, c):
+    """The 0.419 UTC run's RF < 1 onset three times later (beyond the 25 % floor)."""
+    if (path, n) == ("UTC", 0.419):
+        c["RF"] = 0.7 + 0.6 * np.exp(-c["eps"] / 0.006)
+
+
+@pytest.fixture(scope="module")
+def sets(tmp_path_factory):
+    out = {}
+    for name, modify in (("ok1", None), ("ok2", None), ("ok3", None), ("late1", later_onset_utc_0419),
+                         ("late2", later_onset_utc_0419), ("c4", stronger_utc_0419)):
+        out[name] = S.paper_like_set(str(tmp_path_factory.mktemp(name)), modify)
+    return out
+
+
+def rows_for(rows, path, n, quantity):
+    return [r for r in rows if r["path"] == path and r["porosity"] == n and r["quantity"] == quantity]
+
+
+def test_converged_when_the_two_slowest_agree_everywhere(sets):
+    result = evaluate_study(plan("rate", [("x1", 1.0, [sets["late1"]]), ("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
+                                          ("x0.1", 0.1, [sets["ok2"], sets["ok3"]])]), CLAIMS)
+    rows = convergence_rows(result)
+    assert rows and all(r["converged"] for r in rows)
+    # Every quantity of every path and porosity is judged.
+    assert {r["quantity"] for r in rows} == {"RF < 1 onset", "min RF", "eps_dev of the minimum RF", "peak q (kPa)",
+                                             "class"}
+    assert len(rows) == 5 * 2 * 6
+
+
+def test_a_difference_beyond_the_floor_is_converged_when_the_replicates_scatter_as_much(sets):
+    # The same shift of the median onset (3x at UTC 0.419) ...
+    scattered = evaluate_study(plan("rate", [("x0.3", 0.3, [sets["ok1"], sets["late1"], sets["ok2"]]),
+                                             ("x0.1", 0.1, [sets["late1"], sets["late2"], sets["ok3"]])]), CLAIMS)
+    tight = evaluate_study(plan("rate", [("x0.3", 0.3, [sets["ok1"], sets["ok2"], sets["ok3"]]),
+                                         ("x0.1", 0.1, [sets["late1"], sets["late2"], sets["late1"]])]), CLAIMS)
+    (s,) = rows_for(convergence_rows(scattered), "UTC", 0.419, "RF < 1 onset")
+    (t,) = rows_for(convergence_rows(tight), "UTC", 0.419, "RF < 1 onset")
+    assert s["difference"] == pytest.approx(t["difference"]) and s["difference"] > 0.25 * s["at_slowest"]
+    # ... is within the sets' scatter in one study and beyond the floor in the other.
+    assert s["converged"] and s["basis"] == "the replicates' scatter"
+    assert not t["converged"] and t["scatter"] == 0.0 and "floor" in t["basis"]
+
+
+def test_converged_only_for_some_porosities(sets):
+    result = evaluate_study(plan("rate", [("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
+                                          ("x0.1", 0.1, [sets["late1"], sets["late2"]])]), CLAIMS)
+    bad = {(r["path"], r["porosity"]) for r in convergence_rows(result) if not r["converged"]}
+    assert bad == {("UTC", 0.419)}
+
+
+def test_the_converged_rate_column(sets):
+    agree = evaluate_study(plan("rate", [("x1", 1.0, [sets["c4"]]), ("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
+                                         ("x0.1", 0.1, [sets["ok2"], sets["ok3"]])]), CLAIMS)
+    cells = {claim: (holds, note) for claim, holds, _, note in converged_cells(agree)}
+    assert len(cells) == 10
+    # C4 fails at the paper's rate but holds at both slow ones: it holds at the converged rate.
+    assert cells[C4][0] is True and "x0.1" in cells[C4][1]
+    rows = converged_matrix_rows(agree)
+    assert len(rows) == 10 and {r["condition"] for r in rows} == {CONVERGED}
+    # C4 holds at x0.3 and fails at x0.1: not converged, whatever the slowest says.
+    moving = evaluate_study(plan("rate", [("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
+                                          ("x0.1", 0.1, [sets["c4"], sets["c4"]])]), CLAIMS)
+    cells = {claim: (holds, note) for claim, holds, _, note in converged_cells(moving)}
+    assert cells[C4][0] is None and cells[C4][1].startswith("not converged")
+    row = next(r for r in converged_matrix_rows(moving) if r["claim"] == C4)
+    assert row["holds"] == "" and row["summary"].startswith("not converged")
+
+
+def test_the_time_steps_against_the_first_listed(sets):
+    result = evaluate_study(plan("timestep", [("rayleigh0.2", {"rayleigh_fraction": 0.2}, [sets["ok1"]]),
+                                              ("stiffness0.5", {"method": "stiffness"}, [sets["ok2"]]),
+                                              ("stiffness0.25", {"method": "stiffness"}, [sets["late1"]])]),
+                            CLAIMS)
+    rows = timestep_rows(result)
+    assert {r["other"] for r in rows} == {"stiffness0.5", "stiffness0.25"}
+    assert {r["reference"] for r in rows} == {"rayleigh0.2"}
+    assert all(r["agree"] for r in rows if r["other"] == "stiffness0.5")
+    bad = {(r["path"], r["porosity"], r["quantity"]) for r in rows if r["other"] == "stiffness0.25" and not r["agree"]}
+    assert ("UTC", 0.419, "RF < 1 onset") in bad and all((p, n) == ("UTC", 0.419) for p, n, _ in bad)
+    assert all("one set" in r["basis"] for r in rows if r["quantity"] not in ("class",) and not r["agree"])
