@@ -346,3 +346,27 @@ def test_the_analysis_runs_from_this_repository_unless_installed_from_it(tmp_pat
     assert preflight.analysis_path({"analysis": str(elsewhere)}, analysis) == str(analysis)
     mine = analysis / "quicksand_analysis" / "__init__.py"
     assert preflight.analysis_path({"analysis": str(mine)}, analysis) is None
+
+
+def test_another_analysis_interpreter_redoes_no_engine_job(tmp_path):
+    """`python:` runs the analysis only: the engine jobs' commands (their JSON
+    writer and estimate, Snakemake params) do not name it, so changing it
+    re-runs the analysis and no sample or run."""
+    from test_workflow import FAKE_ANALYSIS, FAKE_DEM
+
+    work = _workdir(tmp_path / "w", dem=FAKE_DEM)
+    pkg = work / "analysis" / "quicksand_analysis"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "__main__.py").write_text(FAKE_ANALYSIS)
+    args = ("--configfile", "config/ci.yaml", "--config", "porosities=[0.410,0.390]")
+    proc = snakemake(work, "-j2", *args)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    other = tmp_path / "other-python"
+    other.write_text("#!/bin/sh\nexec /usr/bin/python3 \"$@\"\n")
+    other.chmod(0o755)
+    proc = snakemake(work, "-n", "--quiet", *args, f"python={other}")
+    jobs = dict(re.findall(r"^(\w+)\s+(\d+)\s+\d+\s+\d+\s*$", proc.stdout, flags=re.M))
+    assert proc.returncode == 0 and jobs, proc.stdout + proc.stderr
+    assert not {"prepare_config", "run_config", "prepare", "shear"} & set(jobs), jobs
+    assert "onsets" in jobs

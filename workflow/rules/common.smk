@@ -21,6 +21,11 @@ _PY_PROBE = preflight.probe_python(PY)
 _PY_PROBLEM = preflight.python_problem(PY, _PY_PROBE)
 if _PY_PROBLEM:
     raise WorkflowError(_PY_PROBLEM)
+# The interpreter running Snakemake writes the engine JSONs and prints the
+# jobs' estimates (standard library; h5py where it has it): these commands are
+# params of the engine jobs and their configs, so they must not change with
+# `python:` (that would redo every sample and run).
+SCRIPT_PY = sys.executable
 # Writes the engine JSONs (also importable: `ec` in the Snakefile). A relative path
 # (a rule param: an absolute one would make every job out of date after a move).
 ENGINE_CONFIG = os.path.relpath(Path(workflow.basedir) / "scripts" / "engine_config.py")
@@ -75,7 +80,7 @@ ESTIMATE = os.path.relpath(Path(workflow.basedir) / "scripts" / "job_estimate.py
 
 def estimate_command(name, steps):
     """The shell command that prints a job's estimate before the job's engine starts."""
-    return (f"{PY} {ESTIMATE} --results {R} --assumed {ASSUMED_NS:g} --name {name} "
+    return (f"{SCRIPT_PY} {ESTIMATE} --results {R} --assumed {ASSUMED_NS:g} --name {name} "
             f"--particles {N_PARTICLES} --steps {steps}")
 
 

@@ -21,7 +21,7 @@ rule loading_plan:
     output:
         f"{S}/{{test}}/plan.json",
     params:
-        py=PY,
+        py=SCRIPT_PY,
         script=ENGINE_CONFIG,
         json=lambda wc: ec.compact(sp.loading_plan_json(config, wc.test, f"{R}/runs")),
     log:

@@ -5,7 +5,7 @@ rule prepare_config:
     output:
         f"{R}/configs/prepare_{{sample}}.json",
     params:
-        py=PY,
+        py=SCRIPT_PY,
         script=ENGINE_CONFIG,
         # the whole JSON is a param: any change of config re-writes it (and so
         # re-runs what depends on it)

@@ -6,7 +6,7 @@ rule run_config:
     output:
         f"{R}/configs/{{run}}.json",
     params:
-        py=PY,
+        py=SCRIPT_PY,
         script=ENGINE_CONFIG,
         json=lambda wc: ec.compact(sp.run_json(config, RUN_SPECS[wc.run])),
     log:

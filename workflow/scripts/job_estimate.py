@@ -105,8 +105,12 @@ def prepare_steps(prep: dict, min_radius: float) -> int:
 
 
 def measured_speed(results: str, newest: int = 6) -> float | None:
-    """Median ns per particle-step of the newest finished engine outputs, or None."""
-    import h5py
+    """Median ns per particle-step of the newest finished engine outputs, or None
+    (also without h5py: the interpreter running Snakemake may lack it)."""
+    try:
+        import h5py
+    except ImportError:
+        return None
 
     files = glob.glob(os.path.join(results, "**", "*.h5"), recursive=True)
     files = sorted((f for f in files if ".tmp." not in f), key=os.path.getmtime, reverse=True)
