@@ -5,7 +5,7 @@ Subcommands::
   onsets RUN.h5 [RUN.h5 ...] -o onsets.csv [--intervals rf_intervals.csv] [--smooth 2e-4]
   figures RUN.h5 [RUN.h5 ...] --outdir DIR
   report RUN.h5 [RUN.h5 ...] [--onsets onsets.csv] --claims paper/claims.yaml
-         --figures DIR --md paper/report.md --html paper/report.html [--smooth W]
+         --figures DIR --md report.md --html report.html [--smooth W]
   check-order onsets.csv
   same-results DIR_A DIR_B [--under samples runs ...]
   study PLAN.json --claims paper/claims.yaml --outdir DIR [--smooth W]
