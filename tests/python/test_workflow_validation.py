@@ -370,3 +370,16 @@ def test_another_analysis_interpreter_redoes_no_engine_job(tmp_path):
     assert proc.returncode == 0 and jobs, proc.stdout + proc.stderr
     assert not {"prepare_config", "run_config", "prepare", "shear"} & set(jobs), jobs
     assert "onsets" in jobs
+
+
+def test_step_estimates_follow_the_time_step_method():
+    """A CI-size UTC run to eps_dev 0.05 took 6 595 steps at 0.2 T_R and 2 707
+    with the contact-stiffness time step (safety 0.5)."""
+    run = {"control": {"type": "strain_rate", "rates": [1.0e-4, -5.0e-5, -5.0e-5]}, "stop": {"eps_dev": 0.05},
+           "timestep": {"rayleigh_fraction": 0.2}}
+    radius = 0.5 * 0.26e-3
+    assert je.run_steps(run, radius) == pytest.approx(6595, rel=0.01)
+    run["timestep"] = {"method": "stiffness"}
+    assert je.run_steps(run, radius) == pytest.approx(2707, rel=0.2)
+    run["timestep"] = {"method": "stiffness", "stiffness": {"safety": 0.25}}
+    assert je.run_steps(run, radius) == pytest.approx(2 * 3104, rel=0.05)

@@ -25,9 +25,18 @@ import statistics
 E_DEFAULT, NU_DEFAULT, RHO_DEFAULT, SCALE_DEFAULT = 7.0e10, 0.3, 2650.0, 5.0e12
 
 
+# The contact-stiffness time step (timestep.method "stiffness") against the
+# Rayleigh time: a CI-size UTC run at the default safety 0.5 stepped at
+# 0.37-0.50 T_R (the engine caps it at 0.5 T_R), taking 2 707 steps where
+# 0.2 T_R took 6 595.
+STIFFNESS_DT_PER_SAFETY = 0.85
+STIFFNESS_DT_MAX = 0.5
+
+
 def rayleigh_dt(engine: dict, min_radius: float) -> float:
     """The engine's time step (docs/physics.md): a fraction of the Rayleigh time
-    of the smallest sphere, or a fixed dt."""
+    of the smallest sphere, a fixed dt, or (the contact-stiffness method) the
+    fraction of the Rayleigh time its safety factor gives on average."""
     timestep = engine.get("timestep") or {}
     if "dt" in timestep:
         return float(timestep["dt"])
@@ -37,6 +46,9 @@ def rayleigh_dt(engine: dict, min_radius: float) -> float:
     rho = float(material.get("density", RHO_DEFAULT)) * float(material.get("density_scaling", SCALE_DEFAULT))
     g = e / (2 * (1 + nu))
     t_r = math.pi * min_radius * math.sqrt(rho / g) / (0.1631 * nu + 0.8766)
+    if timestep.get("method") == "stiffness":
+        safety = float((timestep.get("stiffness") or {}).get("safety", 0.5))
+        return min(STIFFNESS_DT_MAX, STIFFNESS_DT_PER_SAFETY * safety) * t_r
     return float(timestep.get("rayleigh_fraction", 0.2)) * t_r
 
 
