@@ -183,6 +183,17 @@ def _zoom_span(kind, runs):
     return span if p0 > 0 and top > ZOOM_WHEN * span else None
 
 
+def _decade_ticks(axis, linthresh, top):
+    """0 and the decades from the linear threshold up, as plain numbers (the
+    symlog default crowds 0 and 10^0 inside the linear part)."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter
+
+    first = math.ceil(math.log10(linthresh))
+    ticks = [0.0] + [10.0 ** k for k in range(first, math.floor(math.log10(max(top, linthresh))) + 1)]
+    axis.set_major_locator(FixedLocator(ticks))
+    axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+
+
 def _plot_path(spec, runs, colors, window=DEFAULT_WINDOW):
     title, xlabel, ylabel = KINDS[spec.kind]
     mine = sorted((r for r in runs if r.meta.path == spec.path), key=lambda r: -r.meta.porosity)
@@ -237,9 +248,11 @@ def _plot_path(spec, runs, colors, window=DEFAULT_WINDOW):
         p0 = span / ZOOM_STRESS
         full.set_yscale("symlog", linthresh=0.1 * p0, linscale=0.5)
         full.set_ylim(bottom=0)
+        _decade_ticks(full.yaxis, 0.1 * p0, full.get_ylim()[1])
         if spec.kind == "stress_path":
             full.set_xscale("symlog", linthresh=0.1 * p0, linscale=0.5)
             full.set_xlim(left=0)
+            _decade_ticks(full.xaxis, 0.1 * p0, full.get_xlim()[1])
         full.set_title(f"{title.format(path=spec.path)} (log above {0.1 * p0:.0f} kPa)")
         zoom.set_ylim(0, span)
         if spec.kind == "stress_path":
