@@ -31,14 +31,16 @@ def wf(tmp_path_factory):
 
 
 @pytest.mark.parametrize("target, shear, prepare", [
-    # factors 3 x replicate sets 3 x (6 + 3) porosities x 2 paths; samples (6 + 3) x 3
-    ("study_rate", 3 * 3 * (BASE + SWEEP) * PATHS, (BASE + SWEEP) * 3),
+    # factors 4 x replicate sets 3 x (6 + 3) porosities x 2 paths; samples (6 + 3) x 3
+    ("study_rate", 4 * 3 * (BASE + SWEEP) * PATHS, (BASE + SWEEP) * 3),
     # 3 sets x 6 x 2; samples 6 x 3
     ("study_replicates", 3 * BASE * PATHS, BASE * 3),
     # 2 laws on the base samples
     ("study_tangential", 2 * BASE * PATHS, BASE),
     # 2 protocols x (6 + 3) porosities
     ("study_preparation", 2 * (BASE + SWEEP) * PATHS, 2 * (BASE + SWEEP)),
+    # 3 time steps x 3 replicate sets on the base samples
+    ("study_timestep", 3 * 3 * BASE * PATHS, 3 * BASE),
     # 6 CSRs x 3 replicates x 2 porosities; their samples
     ("cyclic", 6 * 3 * 2, 2 * 3),
     # 3 replicates x 2 porosities, and the base UTC and UPS runs of those two
@@ -51,11 +53,12 @@ def test_each_target_has_the_jobs_of_its_config(wf, target, shear, prepare):
 
 
 def test_studies_share_the_base_experiments_jobs(wf):
-    # Rate: 162; the replicate study's sets 2 and 3 are the rate study's factor-1
+    # Rate: 216; the replicate study's sets 2 and 3 are the rate study's factor-1
     # sets; tangential adds the other law's 12; preparation the converged 18;
-    # the cyclic tests 36; the drained 6 (their undrained runs are base runs).
+    # the time steps other than the runs' 2 x 36; the cyclic tests 36; the
+    # drained 6 (their undrained runs are base runs).
     together = dry_counts(wf, "--", "all", "studies")
-    assert together["shear"] == 162 + 12 + 18 + 36 + 6
+    assert together["shear"] == 216 + 12 + 18 + 72 + 36 + 6
     assert together["prepare"] == (BASE + SWEEP) * 3 + (BASE + SWEEP)
     out = snakemake(wf, "-n", "study_rate").stdout
     assert "results/runs/UTC_n0.425.h5" in out and "UTC_n0.425_x1" not in out
