@@ -1,6 +1,6 @@
 // libFuzzer target: qs::read_checkpoint (the checkpoint reader of `dem run
 // --resume`) on arbitrary bytes, written to a file in /dev/shm. Each input is
-// read twice: as `--resume` reads it (its checksum verified first, so most
+// walked in a child first, as `dem run` does, then read twice: as `--resume` reads it (its checksum verified first, so most
 // mutations stop there) and with the checksum check off, to reach the reader
 // behind it (a file edited on purpose can carry a correct checksum). Besides
 // the qs::Error contract, every HDF5 object opened must be closed again.
@@ -56,7 +56,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size && std::fwrite(data, 1, size, f) != size) std::abort();
     std::fclose(f);
   }
+  // HDF5 1.10 loops for ever on some damaged files (a corrupt global heap
+  // under a string attribute) before any check of ours can run: what dem
+  // run does against it (the walk in a child, with a time limit) is done
+  // here too, and the input is read in this process only when the walk
+  // ended (a hang is reported as skipped: the run refuses such a file).
+  const qs::ChecksumWalk walk = qs::walk_in_child(path, 5.0);
+  if (walk.outcome == qs::ChecksumWalk::Outcome::hung) {
+    std::fprintf(stderr, "checkpoint reader: skipped an input whose checksum walk did not end within 5 s (inside HDF5)\n");
+    return 0;
+  }
+  const bool walked = walk.outcome != qs::ChecksumWalk::Outcome::failed;
   for (bool verify : {true, false}) {
+    if (!verify && !walked) break;  // (the reader would reach objects the walk did not)
     qs::CheckpointReadOptions options;
     options.verify_checksum = verify;
     qs::fuzz::expect_load_or_error([&] { (void)qs::read_checkpoint(path, *config, std::nullopt, options); });

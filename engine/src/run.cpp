@@ -166,6 +166,7 @@ int run_command(const RunOptions& opt) {
   std::optional<ResumedRun> resumed;
   if (!opt.restart && (opt.resume || opt.resume_if_matching) && std::filesystem::exists(checkpoint)) {
     try {
+      require_walk_ends(checkpoint, walk_time_limit(checkpoint));
       resumed = read_checkpoint(checkpoint, cfg, sample_id);
       if (!resumed->note.empty())
         std::fprintf(stderr, "dem run: checkpoint %s: %s\n", checkpoint.c_str(), resumed->note.c_str());

@@ -81,6 +81,32 @@ struct CheckpointReadOptions {
   bool verify_checksum = true;
 };
 
+// HDF5 1.10 can loop for ever on some damaged files (a corrupt global heap
+// under a string attribute), where no check of ours can run first. So a
+// checkpoint is first walked whole (its checksum computed) in a child
+// process; one whose walk does not end within `seconds` is refused as
+// unusable, so that a retry starts over instead of hanging again.
+struct ChecksumWalk {
+  enum class Outcome {
+    verified,  // walked, the checksum matches
+    absent,    // walked, the file has no checksum
+    mismatch,  // walked, the checksum differs (message)
+    failed,    // the walk stopped with an error (message)
+    hung,      // no answer within the time limit (the child is killed)
+  };
+  Outcome outcome;
+  std::string message;
+};
+ChecksumWalk walk_in_child(const std::string& path, double seconds);
+
+// The time a sound checkpoint of this size may take to walk, with a wide
+// margin (30 s, and 1 s per 20 MB).
+double walk_time_limit(const std::string& path);
+
+// Throws CheckpointRefused (unusable) when the walk hangs; any other outcome
+// is left to read_checkpoint to report.
+void require_walk_ends(const std::string& path, double seconds);
+
 // The sample a run is given, by the digest of its state (state_digest).
 struct SampleIdentity {
   std::string path;
