@@ -4,7 +4,9 @@ describe --tags --always --dirty` prints in the checkout), the build type
 and the SIMD level; every file the engine writes carries the plain release
 (engine_version, what programs compare) and that whole line (engine_build)."""
 import json
+import os
 import re
+import shutil
 import subprocess
 
 import h5py
@@ -87,3 +89,47 @@ def test_files_carry_the_release_and_the_build(tmp_path):
         for where in (s, r, r["final"]):
             assert where.attrs["engine_version"] == release, where.name
             assert where.attrs["engine_build"] == line, where.name
+
+
+SCRIPT = ROOT / "engine" / "cmake" / "build_info.cmake"
+
+
+def captured(source, header):
+    """What the build's script writes into `header` for the checkout `source`."""
+    subprocess.run(["cmake", f"-DSOURCE_DIR={source}", f"-DOUTPUT={header}", "-P", str(SCRIPT)], check=True,
+                   capture_output=True)
+    m = re.search(r'#define QUICKSAND_GIT_DESCRIBE "(.*)"', header.read_text())
+    assert m, header.read_text()
+    return m.group(1)
+
+
+@pytest.mark.skipif(not shutil.which("git") or not shutil.which("cmake"), reason="needs git and cmake")
+def test_the_build_captures_git_describe_and_rewrites_only_on_change(tmp_path):
+    """The script the build runs every time: git describe's text in a fresh
+    repository, tagged or not, clean or dirty (without describe's index
+    lock); "unknown" outside git; the header untouched when nothing changed."""
+    repo, header = tmp_path / "repo", tmp_path / "build_info.hpp"
+    repo.mkdir()
+    git = lambda *a: subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *a], cwd=repo,  # noqa: E731
+                                    check=True, capture_output=True, text=True).stdout.strip()
+    described = lambda: git("describe", "--tags", "--always", "--dirty")  # noqa: E731
+    git("init", "-q")
+    (repo / "f").write_text("a\n")
+    git("add", "f")
+    git("commit", "-q", "-m", "one")
+    assert captured(repo, header) == described() and "dirty" not in described()
+    before = header.stat().st_mtime_ns
+    os.utime(repo / "f")  # (a touched file is not a changed one)
+    assert captured(repo, header) == described()
+    assert header.stat().st_mtime_ns == before, "rewritten without a change: every build would recompile"
+    (repo / "f").write_text("b\n")
+    assert captured(repo, header) == described() and described().endswith("-dirty")
+    git("commit", "-q", "-am", "two")
+    git("tag", "v9.8.7")
+    assert captured(repo, header) == described() == "v9.8.7"
+    (repo / "f").write_text("c\n")
+    git("add", "f")  # staged only
+    assert captured(repo, header) == described() == "v9.8.7-dirty"
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    assert captured(plain, header) == "unknown"
