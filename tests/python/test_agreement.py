@@ -4,31 +4,15 @@ convergence verdict per quantity, porosity and path against the replicate
 sets' scatter (not a fixed tolerance alone), the "at the converged rate"
 column of the claims matrix, and the time-step study's comparison."""
 
-import math
-
-import numpy as np
 import pytest
 
-import synthetic_runs as S
 from quicksand_analysis.agreement import (CONVERGED, convergence_rows, converged_cells, converged_matrix_rows,
                                           timestep_rows)
-from test_studies import CLAIMS, C4, plan, stronger_utc_0419
 from quicksand_analysis.study import evaluate_study
+from test_studies import CLAIMS, C4, plan, sets  # noqa: F401  (sets: the replicate sets' fixture)
 
-
-def later_onset_utc_0419(path, n, c):
-    """The 0.419 UTC run's RF < 1 onset three times later (beyond the 25 % floor)."""
-    if (path, n) == ("UTC", 0.419):
-        c["RF"] = 0.7 + 0.6 * np.exp(-c["eps"] / 0.006)
-
-
-@pytest.fixture(scope="module")
-def sets(tmp_path_factory):
-    out = {}
-    for name, modify in (("ok1", None), ("ok2", None), ("ok3", None), ("late1", later_onset_utc_0419),
-                         ("late2", later_onset_utc_0419), ("c4", stronger_utc_0419)):
-        out[name] = S.paper_like_set(str(tmp_path_factory.mktemp(name)), modify)
-    return out
+# sets: "ok1".."ok3" paper-like and alike; "late": UTC 0.419's onset three
+# times later (beyond the 25 % floor); "c4a": UTC 0.419 stronger (breaks C4).
 
 
 def rows_for(rows, path, n, quantity):
@@ -36,7 +20,7 @@ def rows_for(rows, path, n, quantity):
 
 
 def test_converged_when_the_two_slowest_agree_everywhere(sets):
-    result = evaluate_study(plan("rate", [("x1", 1.0, [sets["late1"]]), ("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
+    result = evaluate_study(plan("rate", [("x1", 1.0, [sets["late"]]), ("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
                                           ("x0.1", 0.1, [sets["ok2"], sets["ok3"]])]), CLAIMS)
     rows = convergence_rows(result)
     assert rows and all(r["converged"] for r in rows)
@@ -48,10 +32,10 @@ def test_converged_when_the_two_slowest_agree_everywhere(sets):
 
 def test_a_difference_beyond_the_floor_is_converged_when_the_replicates_scatter_as_much(sets):
     # The same shift of the median onset (3x at UTC 0.419) ...
-    scattered = evaluate_study(plan("rate", [("x0.3", 0.3, [sets["ok1"], sets["late1"], sets["ok2"]]),
-                                             ("x0.1", 0.1, [sets["late1"], sets["late2"], sets["ok3"]])]), CLAIMS)
+    scattered = evaluate_study(plan("rate", [("x0.3", 0.3, [sets["ok1"], sets["late"], sets["ok2"]]),
+                                             ("x0.1", 0.1, [sets["late"], sets["late"], sets["ok3"]])]), CLAIMS)
     tight = evaluate_study(plan("rate", [("x0.3", 0.3, [sets["ok1"], sets["ok2"], sets["ok3"]]),
-                                         ("x0.1", 0.1, [sets["late1"], sets["late2"], sets["late1"]])]), CLAIMS)
+                                         ("x0.1", 0.1, [sets["late"], sets["late"], sets["late"]])]), CLAIMS)
     (s,) = rows_for(convergence_rows(scattered), "UTC", 0.419, "RF < 1 onset")
     (t,) = rows_for(convergence_rows(tight), "UTC", 0.419, "RF < 1 onset")
     assert s["difference"] == pytest.approx(t["difference"]) and s["difference"] > 0.25 * s["at_slowest"]
@@ -62,13 +46,13 @@ def test_a_difference_beyond_the_floor_is_converged_when_the_replicates_scatter_
 
 def test_converged_only_for_some_porosities(sets):
     result = evaluate_study(plan("rate", [("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
-                                          ("x0.1", 0.1, [sets["late1"], sets["late2"]])]), CLAIMS)
+                                          ("x0.1", 0.1, [sets["late"], sets["late"]])]), CLAIMS)
     bad = {(r["path"], r["porosity"]) for r in convergence_rows(result) if not r["converged"]}
     assert bad == {("UTC", 0.419)}
 
 
 def test_the_converged_rate_column(sets):
-    agree = evaluate_study(plan("rate", [("x1", 1.0, [sets["c4"]]), ("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
+    agree = evaluate_study(plan("rate", [("x1", 1.0, [sets["c4a"]]), ("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
                                          ("x0.1", 0.1, [sets["ok2"], sets["ok3"]])]), CLAIMS)
     cells = {claim: (holds, note) for claim, holds, _, note in converged_cells(agree)}
     assert len(cells) == 10
@@ -78,7 +62,7 @@ def test_the_converged_rate_column(sets):
     assert len(rows) == 10 and {r["condition"] for r in rows} == {CONVERGED}
     # C4 holds at x0.3 and fails at x0.1: not converged, whatever the slowest says.
     moving = evaluate_study(plan("rate", [("x0.3", 0.3, [sets["ok1"], sets["ok2"]]),
-                                          ("x0.1", 0.1, [sets["c4"], sets["c4"]])]), CLAIMS)
+                                          ("x0.1", 0.1, [sets["c4a"], sets["c4a"]])]), CLAIMS)
     cells = {claim: (holds, note) for claim, holds, _, note in converged_cells(moving)}
     assert cells[C4][0] is None and cells[C4][1].startswith("not converged")
     row = next(r for r in converged_matrix_rows(moving) if r["claim"] == C4)
@@ -88,7 +72,7 @@ def test_the_converged_rate_column(sets):
 def test_the_time_steps_against_the_first_listed(sets):
     result = evaluate_study(plan("timestep", [("rayleigh0.2", {"rayleigh_fraction": 0.2}, [sets["ok1"]]),
                                               ("stiffness0.5", {"method": "stiffness"}, [sets["ok2"]]),
-                                              ("stiffness0.25", {"method": "stiffness"}, [sets["late1"]])]),
+                                              ("stiffness0.25", {"method": "stiffness"}, [sets["late"]])]),
                             CLAIMS)
     rows = timestep_rows(result)
     assert {r["other"] for r in rows} == {"stiffness0.5", "stiffness0.25"}
