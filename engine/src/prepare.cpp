@@ -204,6 +204,14 @@ int prepare_command(const std::string& config_path, const std::string& output_pa
   require_replaceable_output(output_path);
   const OutputLock lock(output_path);
   lock.remove_stale_temporaries(output_path, {config_path});
+  {
+    // Room for the particles' arrays at least (seven 3-vectors and the
+    // radius, 22 doubles a sphere; the sample is larger still), before
+    // hours of compaction.
+    std::size_t n = 0;
+    for (std::int64_t k : c.counts) n += static_cast<std::size_t>(k);
+    require_room(output_path, n * 22 * sizeof(double), "the sample's particles");
+  }
   const auto start = std::chrono::steady_clock::now();
   const JobLog log("dem prepare", quiet, start);
   log.start(describe_prepare(config_path, output_path, c, threads.value_or(c.engine.threads)));

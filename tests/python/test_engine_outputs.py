@@ -159,5 +159,12 @@ def test_no_room_for_the_first_checkpoint_is_caught_before_the_first_step(sample
         assert_refused_fast(r, started, f"no room for {out}.checkpoint", "its first checkpoint",
                             "No space left on device")
         assert list(m.path.iterdir()) == []
+        # dem prepare: room for its particles' arrays, before the compaction.
+        prep = tmp_path / "prep.json"
+        prep.write_text(json.dumps({"particles": {"diameters": [0.28e-3], "counts": [4000]}}))
+        started = time.time()
+        r = dem("prepare", prep, "-o", m.path / "s.h5", "--quiet")
+        assert_refused_fast(r, started, f"no room for {m.path / 's.h5'}", "No space left on device")
+        assert list(m.path.iterdir()) == []
     finally:
         m.close()
