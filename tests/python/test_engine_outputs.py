@@ -168,3 +168,27 @@ def test_no_room_for_the_first_checkpoint_is_caught_before_the_first_step(sample
         assert list(m.path.iterdir()) == []
     finally:
         m.close()
+
+
+def test_a_signal_while_the_input_is_being_read_ends_the_run_at_once(sample, tmp_path):
+    """Before the first step there is nothing to checkpoint: a signal ends
+    the run at once, here while it reads a checkpoint on which HDF5 loops
+    (fuzz/regressions/checkpoint; the run would give up on it after 30 s)."""
+    looping = Path(__file__).resolve().parents[2] / "fuzz" / "regressions" / "checkpoint" / \
+        "global_heap_loop_in_hdf5.h5"
+    cfg = run_config(tmp_path, "run.json", steps=100)
+    out = tmp_path / "o.h5"
+    Path(str(out) + ".checkpoint").write_bytes(looping.read_bytes())
+    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):
+        proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out),
+                                 "--resume-if-matching", "--quiet"], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True)
+        time.sleep(1.0)
+        assert proc.poll() is None, proc.stderr.read()
+        sent = time.time()
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=20)
+        assert time.time() - sent < 5
+        assert proc.returncode == 128 + sig, err
+        assert "stopped by a signal before the first step" in err, err
+        assert not out.exists() and not Path(str(out) + ".lock").exists()

@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -46,6 +47,10 @@ ChecksumWalk walk_in_child(const std::string& path, double seconds) {
   }
   if (child == 0) {  // (no threads here: HDF5 and the hash only; _exit, nothing flushed twice)
     ::close(fds[0]);
+    // A child looping in HDF5 must not outlive its time, nor its parent
+    // (one ended by a signal meanwhile).
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    ::alarm(static_cast<unsigned>(seconds) + 2);
     char code = 'f';
     std::string msg;
     try {
