@@ -39,12 +39,17 @@ LOADINGS = {
 }
 
 
-def run_config(d, steps=3000, checkpoint_seconds=300.0, loading="strain_rate"):
-    return write_json(d / f"{loading}.json", {
-        "control": LOADINGS[loading],
-        "stop": {"steps": steps}, "output": {"every_steps": 10},
-        "checkpoint": {"every_seconds": checkpoint_seconds},
-    })
+# The contact-stiffness time step, recomputed often (its dt, and the
+# loadings' elapsed time across its changes, are part of the checkpoint).
+STIFFNESS = {"method": "stiffness", "stiffness": {"every_steps": 37}}
+
+
+def run_config(d, steps=3000, checkpoint_seconds=300.0, loading="strain_rate", timestep=None):
+    doc = {"control": LOADINGS[loading], "stop": {"steps": steps}, "output": {"every_steps": 10},
+           "checkpoint": {"every_seconds": checkpoint_seconds}}
+    if timestep is not None:
+        doc["timestep"] = timestep
+    return write_json(d / f"{loading}{'_stiffness' if timestep else ''}.json", doc)
 
 
 def read_all(path):
@@ -62,8 +67,9 @@ def assert_bit_identical(a, b):
         assert a[k].tobytes() == b[k].tobytes(), f"{k} differs"
 
 
-def test_thread_count_does_not_change_bits(sample, tmp_path):
-    cfg = run_config(tmp_path, steps=600)
+@pytest.mark.parametrize("timestep", [None, STIFFNESS], ids=["rayleigh", "stiffness"])
+def test_thread_count_does_not_change_bits(sample, tmp_path, timestep):
+    cfg = run_config(tmp_path, steps=600, timestep=timestep)
     outs = []
     for threads in (1, 2):
         out = tmp_path / f"t{threads}.h5"
@@ -74,11 +80,13 @@ def test_thread_count_does_not_change_bits(sample, tmp_path):
     assert_bit_identical(outs[0][1], outs[1][1])
 
 
-@pytest.mark.parametrize("loading", sorted(LOADINGS))
-def test_sigkill_then_resume_is_bit_identical(sample, tmp_path, loading):
+@pytest.mark.parametrize("loading,timestep", [(name, None) for name in sorted(LOADINGS)]
+                         + [("strain_rate", STIFFNESS), ("cyclic_undrained", STIFFNESS)],
+                         ids=sorted(LOADINGS) + ["strain_rate_stiffness", "cyclic_undrained_stiffness"])
+def test_sigkill_then_resume_is_bit_identical(sample, tmp_path, loading, timestep):
     steps = 40000
     reference = tmp_path / "ref.h5"
-    cfg = run_config(tmp_path, steps=steps, checkpoint_seconds=0.05, loading=loading)
+    cfg = run_config(tmp_path, steps=steps, checkpoint_seconds=0.05, loading=loading, timestep=timestep)
     started = time.time()
     subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(reference),
                     "--quiet"], check=True, capture_output=True)
@@ -112,6 +120,8 @@ def test_sigkill_then_resume_is_bit_identical(sample, tmp_path, loading):
     series, final = read_all(out)
     assert_bit_identical(ref_series, series)
     assert_bit_identical(ref_final, final)
+    if timestep is not None:
+        assert len(set(series["dt"])) > 1, "the step never changed: a weak test"
     if loading == "cyclic_undrained":
         reversals = series["reversals"]
         killed_row = int(killed_at // 10)
