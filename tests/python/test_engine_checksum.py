@@ -41,12 +41,16 @@ def dem(*args):
 
 def test_the_engine_computes_the_documented_checksum(sample, tmp_path):
     out = tmp_path / "o.h5"
-    assert dem("run", run_config(tmp_path, 200), "--sample", sample, "-o", out, "--quiet").returncode == 0
-    proc = subprocess.Popen([str(DEM), "run", str(run_config(tmp_path, 60000)), "--sample", str(sample),
-                             "-o", str(tmp_path / "c.h5"), "--quiet"], stderr=subprocess.DEVNULL)
-    time.sleep(0.5)
+    cfg = run_config(tmp_path, 20000)
+    started = time.time()
+    assert dem("run", cfg, "--sample", sample, "-o", out, "--quiet").returncode == 0
+    seconds = time.time() - started
+    proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(tmp_path / "c.h5"),
+                             "--quiet"], stderr=subprocess.DEVNULL)
+    time.sleep(0.4 * seconds)  # (mid-run)
     proc.send_signal(signal.SIGTERM)
     proc.wait(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM
     checkpoint = tmp_path / "c.h5.checkpoint"
     for path in (sample, out, checkpoint):
         with h5py.File(path, "r") as f:

@@ -264,12 +264,14 @@ def test_sighup_writes_a_checkpoint_that_resumes_to_the_same_bits(sample, tmp_pa
     steps = 20000
     cfg = run_config(tmp_path, steps=steps, checkpoint_seconds=300.0)
     reference = tmp_path / "ref.h5"
+    started = time.time()
     subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(reference), "--quiet"],
                    check=True, capture_output=True)
+    seconds = time.time() - started
     out = tmp_path / "hup.h5"
     proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    time.sleep(0.5)
+    time.sleep(0.4 * seconds)  # (mid-run on a machine of any speed)
     proc.send_signal(signal.SIGHUP)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGHUP, err
