@@ -5,7 +5,9 @@
 // behind it (a file edited on purpose can carry a correct checksum). Besides
 // the qs::Error contract, every HDF5 object opened must be closed again.
 // The seeds (fuzz/corpus/checkpoint) are checkpoints of kConfig.
+#include <fcntl.h>
 #include <hdf5.h>
+#include <sanitizer/common_interface_defs.h>
 #include <unistd.h>
 
 #include <cstddef>
@@ -28,6 +30,16 @@ const char* kConfig =
 
 std::string path;
 const qs::RunConfig* config = nullptr;
+
+// In the walk's child: a crash there (inside HDF5) is the walk's outcome,
+// not a finding of this process, so it writes no artifact and no report
+// (a report in the log would mislead fuzz/classify_finding.sh).
+void no_death_callback() {}
+void quiet_child() {
+  __sanitizer_set_death_callback(no_death_callback);
+  const int null = ::open("/dev/null", O_WRONLY);
+  if (null >= 0) ::dup2(null, STDERR_FILENO);
+}
 
 }  // namespace
 
@@ -56,14 +68,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size && std::fwrite(data, 1, size, f) != size) std::abort();
     std::fclose(f);
   }
-  // HDF5 1.10 loops for ever on some damaged files (a corrupt global heap
-  // under a string attribute) before any check of ours can run: what dem
-  // run does against it (the walk in a child, with a time limit) is done
-  // here too, and the input is read in this process only when the walk
-  // ended (a hang is reported as skipped: the run refuses such a file).
-  const qs::ChecksumWalk walk = qs::walk_in_child(path, 5.0);
-  if (walk.outcome == qs::ChecksumWalk::Outcome::hung) {
-    std::fprintf(stderr, "checkpoint reader: skipped an input whose checksum walk did not end within 5 s (inside HDF5)\n");
+  // HDF5 1.10 loops for ever or crashes on some damaged files (a corrupt
+  // global heap under a string attribute, a corrupt attribute table) before
+  // any check of ours can run: what dem run does against it (the walk in a
+  // child, with a time limit) is done here too, and the input is read in
+  // this process only when the walk ended (a hang or a crash in the child
+  // is reported as skipped: the run refuses such a file).
+  const qs::ChecksumWalk walk = qs::walk_in_child(path, 1.0, quiet_child);
+  if (walk.outcome == qs::ChecksumWalk::Outcome::hung || walk.outcome == qs::ChecksumWalk::Outcome::crashed) {
+    std::fprintf(stderr, "checkpoint reader: skipped an input whose checksum walk %s (inside HDF5)\n",
+                 walk.outcome == qs::ChecksumWalk::Outcome::hung ? "did not end within 1 s" : "crashed");
     return 0;
   }
   const bool walked = walk.outcome != qs::ChecksumWalk::Outcome::failed;

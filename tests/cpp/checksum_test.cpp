@@ -3,10 +3,12 @@
 // object each fail; a file without one is `absent`. (Its definition is
 // checked against an independent implementation in
 // tests/python/test_engine_checksum.py.) And the walk in a child process
-// that keeps a file on which HDF5 loops from hanging a run.
+// that keeps a file on which HDF5 loops, or crashes, from hanging or
+// killing a run.
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 
 #include "quicksand/io/checkpoint.hpp"
@@ -118,6 +120,10 @@ TEST(ChecksumWalk, SoundAndDamagedFilesAreTold) {
   EXPECT_EQ(walk_in_child(good, 30.0).outcome, ChecksumWalk::Outcome::verified);
   const std::string seed = std::string(QUICKSAND_SOURCE_DIR) + "/fuzz/corpus/checkpoint/strain_rate_24_spheres.h5";
   EXPECT_EQ(walk_in_child(seed, 30.0).outcome, ChecksumWalk::Outcome::verified);
+  // A child that dies without an answer (as when HDF5 crashes on a file).
+  const ChecksumWalk died = walk_in_child(good, 30.0, [] { ::raise(SIGSEGV); });
+  EXPECT_EQ(died.outcome, ChecksumWalk::Outcome::crashed);
+  EXPECT_EQ(died.message, "signal " + std::to_string(SIGSEGV));
   std::filesystem::resize_file(good, std::filesystem::file_size(good) / 2);
   EXPECT_EQ(walk_in_child(good, 30.0).outcome, ChecksumWalk::Outcome::failed);
 }

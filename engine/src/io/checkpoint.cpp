@@ -36,7 +36,7 @@ std::string without_prefix(std::string msg) {
 
 }  // namespace
 
-ChecksumWalk walk_in_child(const std::string& path, double seconds) {
+ChecksumWalk walk_in_child(const std::string& path, double seconds, void (*in_child)()) {
   int fds[2];
   if (::pipe(fds) != 0) return {ChecksumWalk::Outcome::failed, std::string("cannot make a pipe: ") + std::strerror(errno)};
   const pid_t child = ::fork();
@@ -51,6 +51,7 @@ ChecksumWalk walk_in_child(const std::string& path, double seconds) {
     // (one ended by a signal meanwhile).
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     ::alarm(static_cast<unsigned>(seconds) + 2);
+    if (in_child) in_child();
     char code = 'f';
     std::string msg;
     try {
@@ -99,7 +100,10 @@ ChecksumWalk walk_in_child(const std::string& path, double seconds) {
   while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
   }
   if (hung) return {ChecksumWalk::Outcome::hung, ""};
-  if (answer.empty()) return {ChecksumWalk::Outcome::failed, "the walk ended without an answer"};
+  if (answer.empty())
+    return {ChecksumWalk::Outcome::crashed,
+            WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status))
+                                : "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1)};
   const std::string msg = answer.substr(1);
   switch (answer[0]) {
     case 'v': return {ChecksumWalk::Outcome::verified, ""};
@@ -116,9 +120,12 @@ double walk_time_limit(const std::string& path) {
 }
 
 void require_walk_ends(const std::string& path, double seconds) {
-  if (walk_in_child(path, seconds).outcome == ChecksumWalk::Outcome::hung)
+  const ChecksumWalk walk = walk_in_child(path, seconds);
+  if (walk.outcome == ChecksumWalk::Outcome::hung)
     refuse(Kind::unusable, "reading it did not end within " + std::to_string(static_cast<long>(seconds)) +
                                " s (HDF5 can loop on a damaged file)");
+  if (walk.outcome == ChecksumWalk::Outcome::crashed)
+    refuse(Kind::unusable, "reading it crashed HDF5 (" + walk.message + ": a damaged file)");
 }
 
 std::string checkpoint_path(const std::string& output) { return output + ".checkpoint"; }
