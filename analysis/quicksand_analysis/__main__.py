@@ -57,7 +57,11 @@ def cmd_onsets(args):
     analyses = analyze_runs(read_runs(args.runs), args.smooth)
     intervals = args.intervals or os.path.join(os.path.dirname(args.output), "rf_intervals.csv")
     write_text(intervals, table_to_csv(intervals_table(analyses)))
-    write_text(args.output, table_to_csv(analysis_table(analyses)))
+    try:
+        write_text(args.output, table_to_csv(analysis_table(analyses)))
+    except BaseException:
+        os.remove(intervals)  # (the two tables together or neither: no partial output)
+        raise
     return 0
 
 
