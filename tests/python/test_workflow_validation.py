@@ -145,6 +145,12 @@ def test_the_reachable_range_follows_the_preparation_settings():
     assert hi == pytest.approx(0.4118 + 0.0035)
     lo, hi, why = ec.reachable_porosities({"prepare": {"compaction_friction": 0.3}})
     assert lo == pytest.approx(0.4195 - 0.0035) and hi == pytest.approx(0.4195 + 0.0035)
+    # A fixed compaction friction aims at no porosity (one trial; the target names
+    # the sample): the dry run refuses none (the engine refuses none either).
+    fixed = {"porosities": [0.42, 0.41], "prepare": {"compaction_friction": 0.3}}
+    assert ec.porosity_errors(fixed) == []
+    assert ec.porosity_errors({"porosities": [0.42, 0.41]}) == []
+    assert ec.porosity_errors({"porosities": [0.7]}) != []
 
 
 # ------------------------------------------------ the workflow's copy of the engine's

@@ -423,7 +423,11 @@ def strain_path_errors(name: str, value, loadings: dict, names: list[str], sourc
 
 
 def porosity_errors(config: dict) -> list[str]:
-    """Every porosity a sample is prepared at, inside what the preparation reaches."""
+    """Every porosity a sample is prepared at, inside what the preparation reaches.
+    With a fixed prepare.compaction_friction the engine makes one trial and aims
+    at no porosity (the target only names the sample): nothing to refuse."""
+    if (config.get("prepare") or {}).get("compaction_friction") is not None:
+        return []
     lo, hi, why = reachable_porosities(config)
     lists = [("porosities", config.get("porosities"))]
     for section in ("cyclic", "drained"):
