@@ -17,6 +17,10 @@ from .errors import AnalysisError
 WALL_CLOCK = frozenset({"wall_seconds", "prepare_seconds", "seconds"})
 """Datasets and attributes that time a job; they differ from run to run."""
 
+OF_THE_WHOLE_FILE = frozenset({"checksum"})
+"""Attributes computed over the whole file, wall-clock fields included (what
+they cover is compared item by item)."""
+
 TABLE_DROP = frozenset({"wall_seconds", "file"})
 """Onset-table columns that time a job or name where its file was."""
 
@@ -32,7 +36,7 @@ def _h5_contents(path):
             if isinstance(obj, h5py.Dataset) and name.rsplit("/", 1)[-1] not in WALL_CLOCK:
                 out[name] = obj[()].tobytes()
             for key, value in obj.attrs.items():
-                if key not in WALL_CLOCK:
+                if key not in WALL_CLOCK and key not in OF_THE_WHOLE_FILE:
                     out[f"{name}@{key}"] = repr(value)
         visit("/", f)
         f.visititems(visit)
