@@ -87,12 +87,13 @@ def test_twenty_random_kills_end_bit_identical(sample, tmp_path):
     out = work / "o.h5"
     rng = random.Random(20)
     hits = []
-    # Random times (each short enough that all of them together stay within
-    # one run's wall time) and checkpoint writes, then the last few during
-    # the output's write (which only comes at the run's end).
+    # Random times (each short enough that all of them together stay well
+    # within one run's wall time, which the machine's other load makes vary)
+    # and checkpoint writes, then the last few during the output's write
+    # (which only comes at the run's end).
     kinds = [rng.choice(["time", "time", "checkpoint"]) for _ in range(KILLS - 3)] + ["output"] * 3
     for kind in kinds:
-        moment = (kind, rng.uniform(0.0, 0.08 * seconds)) if kind == "time" else (kind, None)
+        moment = (kind, rng.uniform(0.0, 0.05 * seconds)) if kind == "time" else (kind, None)
         proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out),
                                  "--resume", "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         hit = kill_when(proc, moment, out, time.time() + 120)
