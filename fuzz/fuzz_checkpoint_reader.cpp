@@ -59,15 +59,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  {
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) {
-      std::perror(path.c_str());
-      std::abort();
-    }
-    if (size && std::fwrite(data, 1, size, f) != size) std::abort();
-    std::fclose(f);
-  }
+  qs::fuzz::write_input(path, data, size);
   // HDF5 1.10 loops for ever or crashes on some damaged files (a corrupt
   // global heap under a string attribute, a corrupt attribute table) before
   // any check of ours can run: what dem run does against it (the walk in a

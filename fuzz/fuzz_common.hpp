@@ -35,4 +35,15 @@ void expect_load_or_error(F&& f) {
 
 inline void single_thread() { omp_set_num_threads(1); }
 
+// The file readers read a path: the input is written to it whole first.
+inline void write_input(const std::string& path, const unsigned char* data, std::size_t size) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) {
+    std::perror(path.c_str());
+    std::abort();
+  }
+  if (size && std::fwrite(data, 1, size, f) != size) std::abort();
+  std::fclose(f);
+}
+
 }  // namespace qs::fuzz

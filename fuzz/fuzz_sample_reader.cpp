@@ -49,15 +49,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  {
-    std::FILE* f = std::fopen(path.c_str(), "wb");
-    if (!f) {
-      std::perror(path.c_str());
-      std::abort();
-    }
-    if (size && std::fwrite(data, 1, size, f) != size) std::abort();
-    std::fclose(f);
-  }
+  qs::fuzz::write_input(path, data, size);
   qs::fuzz::expect_load_or_error([&] { (void)qs::load_sample(path, qs::EngineSettings{}); });
   const ssize_t open = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
   if (open != 0) {

@@ -19,3 +19,21 @@ def prepare_sample(directory, diameters, counts, seed, compaction_friction=0.3, 
     out = directory / name
     subprocess.run([str(dem), "prepare", str(cfg), "-o", str(out), "--quiet"], check=True, capture_output=True)
     return out
+
+
+def interrupt_at_first_checkpoint(cfg, sample, out, dem=DEM, sig=None, timeout=60):
+    """Start `dem run` (quiet), wait until it has written its first checkpoint,
+    stop it with `sig` (SIGINT by default: it checkpoints again and exits);
+    returns (returncode, stderr). The checkpoint is `out` + ".checkpoint"."""
+    import signal
+    import time
+
+    checkpoint = Path(str(out) + ".checkpoint")
+    proc = subprocess.Popen([str(dem), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + timeout
+    while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGINT if sig is None else sig)
+    _, err = proc.communicate(timeout=timeout)
+    return proc.returncode, err

@@ -4,14 +4,11 @@ every 30 s in a log file); --quiet prints neither: a successful quiet job
 leaves stderr empty."""
 import json
 import re
-import signal
 import subprocess
-import time
-from pathlib import Path
 
 import pytest
 
-from engine_samples import DEM
+from engine_samples import DEM, interrupt_at_first_checkpoint
 
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
@@ -69,14 +66,7 @@ def test_a_short_run_log_says_what_runs_and_how_long_it_took(sample, tmp_path):
 def test_a_resumed_run_says_so(sample, tmp_path):
     _, s, _ = sample
     cfg, out = run_config(tmp_path, steps=20000, checkpoint_seconds=0.05), tmp_path / "r.h5"
-    checkpoint = Path(str(out) + ".checkpoint")
-    proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(s), "-o", str(out), "--quiet"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 60
-    while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGINT)
-    proc.communicate(timeout=60)
+    interrupt_at_first_checkpoint(cfg, s, out)
     lines = dem("run", cfg, "-o", out, "--resume")
     assert re.fullmatch(rf"dem run: {re.escape(str(cfg))}: .* for 20000 steps; resumed at step \d+ from its "
                         rf"checkpoint \(80 particles\) -> {re.escape(str(out))}, 1 thread", lines[0]), lines[0]

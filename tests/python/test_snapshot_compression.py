@@ -3,16 +3,14 @@ before: by h5py transparently, and by the engine, which reads a checkpoint's
 snapshots back when it resumes (the resumed run's snapshots equal an
 uninterrupted run's bit for bit)."""
 import json
-import signal
 import subprocess
-import time
 from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
 
-from engine_samples import DEM, prepare_sample
+from engine_samples import DEM, interrupt_at_first_checkpoint, prepare_sample
 
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
@@ -67,13 +65,7 @@ def test_the_engine_reads_compressed_snapshots_when_it_resumes(sample, tmp_path)
                    check=True, capture_output=True)
     out = tmp_path / "run.h5"
     checkpoint = Path(str(out) + ".checkpoint")
-    proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 60
-    while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = interrupt_at_first_checkpoint(cfg, sample, out)
     assert checkpoint.exists(), err
     with h5py.File(checkpoint, "r") as f:
         assert f["snapshots/00000/position"].compression == "gzip"

@@ -5,15 +5,13 @@ columns too) and in their checkpoints (the loadings' own state); a few
 units checked against what the quantities are. The list is
 docs/file_formats.md's."""
 import json
-import signal
 import subprocess
-import time
 from pathlib import Path
 
 import h5py
 import pytest
 
-from engine_samples import DEM, prepare_sample
+from engine_samples import DEM, interrupt_at_first_checkpoint, prepare_sample
 
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
@@ -100,14 +98,7 @@ def test_a_run_file_names_every_units(sample, tmp_path, loading):
 def test_a_checkpoint_names_every_units(sample, tmp_path, loading):
     out = tmp_path / "run.h5"
     checkpoint = Path(str(out) + ".checkpoint")
-    proc = subprocess.Popen([str(DEM), "run", str(run_config(tmp_path, loading, 60000, 0.05)), "--sample",
-                             str(sample), "-o", str(out), "--quiet"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 60
-    while not checkpoint.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.01)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = interrupt_at_first_checkpoint(run_config(tmp_path, loading, 60000, 0.05), sample, out)
     assert checkpoint.exists(), err
     units = check(checkpoint)
     assert "resume/h_reference" in units
