@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from .claims import DECIDING
 from .study import group_runs, majority_class
 
 FLOORS = {"onset": 0.25, "peak_q": 0.15, "min_rf_eps_dev": 0.02, "min_rf": 0.02}
@@ -129,8 +130,6 @@ CONVERGED = "converged"
 def converged_matrix_rows(result):
     """Rows of the claims matrix (study.MATRIX_COLUMNS) for the rate study's
     "at the converged rate" column (condition key CONVERGED)."""
-    from .claims import DECIDING
-
     functions = {cid: fn for cid, _, fn in result.claims}
     return [{"claim": claim, "condition": CONVERGED, "holds": "" if holds is None else ("true" if holds else "false"),
              "value": value, "held": "", "sets": "", "value_min": "", "value_max": "",

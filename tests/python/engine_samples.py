@@ -37,3 +37,14 @@ def interrupt_at_first_checkpoint(cfg, sample, out, dem=DEM, sig=None, timeout=6
     proc.send_signal(signal.SIGINT if sig is None else sig)
     _, err = proc.communicate(timeout=timeout)
     return proc.returncode, err
+
+
+def timed_run(cfg, sample, out, dem=DEM):
+    """An uninterrupted, quiet `dem run` to its end; its wall time in seconds
+    (what a test interrupting the same run scales its moments by)."""
+    import time
+
+    started = time.time()
+    subprocess.run([str(dem), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
+                   check=True, capture_output=True)
+    return time.time() - started

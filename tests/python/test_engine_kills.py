@@ -14,7 +14,7 @@ from pathlib import Path
 import h5py
 import pytest
 
-from engine_samples import DEM, prepare_sample
+from engine_samples import DEM, prepare_sample, timed_run
 
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
@@ -77,10 +77,7 @@ def test_twenty_random_kills_end_bit_identical(sample, tmp_path):
         "snapshots": {"at_eps_dev": [0.0, 1e-4, 2e-4]},
     }))
     reference = tmp_path / "ref.h5"
-    started = time.time()
-    subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(reference), "--quiet"],
-                   check=True, capture_output=True)
-    seconds = time.time() - started
+    seconds = timed_run(cfg, sample, reference)
 
     work = tmp_path / "killed"
     work.mkdir()

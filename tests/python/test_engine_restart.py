@@ -13,7 +13,7 @@ from pathlib import Path
 import h5py
 import pytest
 
-from engine_samples import DEM, ROOT, prepare_sample
+from engine_samples import DEM, ROOT, prepare_sample, timed_run
 
 pytestmark = pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
 
@@ -87,12 +87,9 @@ def test_sigkill_then_resume_is_bit_identical(sample, tmp_path, loading, timeste
     steps = 40000
     reference = tmp_path / "ref.h5"
     cfg = run_config(tmp_path, steps=steps, checkpoint_seconds=0.05, loading=loading, timestep=timestep)
-    started = time.time()
-    subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(reference),
-                    "--quiet"], check=True, capture_output=True)
     # The kill comes at a fraction of the uninterrupted run's wall time, so
     # that a faster engine or machine still kills it mid-run.
-    run_seconds = time.time() - started
+    run_seconds = timed_run(cfg, sample, reference)
 
     out = tmp_path / "killed.h5"
     checkpoint = Path(str(out) + ".checkpoint")
@@ -264,10 +261,7 @@ def test_sighup_writes_a_checkpoint_that_resumes_to_the_same_bits(sample, tmp_pa
     steps = 20000
     cfg = run_config(tmp_path, steps=steps, checkpoint_seconds=300.0)
     reference = tmp_path / "ref.h5"
-    started = time.time()
-    subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(reference), "--quiet"],
-                   check=True, capture_output=True)
-    seconds = time.time() - started
+    seconds = timed_run(cfg, sample, reference)
     out = tmp_path / "hup.h5"
     proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -320,10 +314,7 @@ def stopped_run(sample, tmp_path_factory):
     d = tmp_path_factory.mktemp("stopped")
     cfg = run_config(d, steps=30000, checkpoint_seconds=300.0)
     fresh = d / "fresh.h5"
-    started = time.time()
-    subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(fresh), "--quiet"],
-                   check=True, capture_output=True)
-    seconds = time.time() - started
+    seconds = timed_run(cfg, sample, fresh)
     out = d / "o.h5"
     proc = subprocess.Popen([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

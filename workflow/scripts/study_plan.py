@@ -191,7 +191,7 @@ def conditions(config: dict, name: str) -> list[Condition]:
         out = []
         for ts in s.get("methods", []):
             ts = dict(ts)
-            spec = None if timestep_tag(ts) == timestep_tag(default) and ts == default else json.dumps(ts, sort_keys=True)
+            spec = None if ts == default else json.dumps(ts, sort_keys=True)
             out.append(Condition(name, timestep_tag(ts), f"time step {timestep_tag(ts)}", ts,
                                  _sets(config, porosities, k,
                                        lambda path, p, r, spec=spec: RunSpec(path, SampleSpec(p, replicate=r),
