@@ -94,7 +94,17 @@ studies:
   # locate where the response changes class.
   sweep: [0.4165, 0.4095, 0.4025]
   rate:
-    factors: [1, 0.1, 0.03, 0.01]   # on every strain path's rates, down to where the two slowest agree
+    # Factors on every strain path's rates. The slowest run only to the strains
+    # that decide the small-strain quantities (onset, sliding fraction, an early
+    # minimum RF or peak): a run's first strains are the same bits whatever its
+    # end, and each tenfold slower rate costs tenfold the steps per strain.
+    factors:
+      - 1
+      - 0.1
+      - 0.03
+      - {factor: 0.01, eps_dev_end: 0.02}
+      - {factor: 0.003, eps_dev_end: 0.01}
+      - {factor: 0.001, eps_dev_end: 0.004}
     replicates: 3              # sets of independent samples (set 1: the base samples)
     # Two rates agree on a quantity when their medians differ by no more than
     # the replicate sets' scatter; these are the floors where the sets agree

@@ -2,7 +2,7 @@
 
 Each claim in the YAML file has ``id``, ``section``, ``quote`` (the paper's
 words) and ``check: {function: NAME, params: {...}}``. ``NAME`` is a function
-here registered with ``@check``; it gets the analysed runs plus keyword
+here registered with ``@check(deciding=...)``; it gets the analysed runs plus keyword
 parameters: the claim's own ``params`` and, where the function accepts them,
 the file's shared ``parameters`` (e.g. which porosities count as "very loose").
 A check returns ``(passed, summary, details)``: ``passed`` is True/False, or
@@ -27,25 +27,30 @@ from .summary import analysis_table
 
 CHECKS = {}
 
-DECIDING = {
-    "loosest_only_without_p_rise": "the loosest run's largest p' rise (fraction)",
-    "very_loose_liquefy": "fraction of the very loose runs that liquefy without regaining RF = 1",
-    "medium_loose_temporary": "fraction of the medium loose runs in the expected class",
-    "peak_q_falls_with_porosity": "looser samples with a peak q no lower than a denser one's",
-    "onsets_ordered_by_porosity": "onset pairs out of porosity order",
-    "rf_generally_above": "fraction of the common eps_dev range with RF(UPS) > RF(UTC)",
-    "z_at_rf_crossings": "median Z at the RF = 1 crossings",
-    "reversal_iff_temporary_rf_dip": "fraction of runs whose q reversal matches a temporary RF < 1",
-    "brief_rf_dip": "eps_dev width of RF < 1 of the densest UTC run",
-    "path_more_resistant": "smaller of the fractions with a UPS onset no earlier / peak q no lower",
-}
-"""What ``details["value"]`` of each check measures."""
+DECIDING = {}
+"""What ``details["value"]`` of each check measures (each check declares it)."""
+
+SMALL_STRAIN_CHECKS = set()
+"""Checks whose verdict and number a run stopped early decides as the whole
+run would: they read only the RF < 1 onsets ("never" in a run stopped at
+eps_dev h meaning "after h", later than every onset it has)."""
 
 
-def check(fn):
-    """Register ``fn`` as a claim check under its name."""
-    CHECKS[fn.__name__] = fn
-    return fn
+def check(*, deciding, small_strain=False):
+    """Register a claim check under its function's name, with what the number
+    it returns as ``details["value"]`` measures (``deciding``: a claim without
+    one cannot be registered), and whether it reads only what a run's small
+    strains decide (``small_strain``)."""
+    if not (isinstance(deciding, str) and deciding.strip()):
+        raise TypeError("a claim check must say what its deciding number measures")
+
+    def register(fn):
+        CHECKS[fn.__name__] = fn
+        DECIDING[fn.__name__] = deciding
+        if small_strain:
+            SMALL_STRAIN_CHECKS.add(fn.__name__)
+        return fn
+    return register
 
 
 @dataclasses.dataclass
@@ -111,7 +116,7 @@ def _result(tested, parts, failures, details):
 
 # ---- the checks ------------------------------------------------------------------
 
-@check
+@check(deciding="the loosest run's largest p' rise (fraction)")
 def loosest_only_without_p_rise(analyses, paths=None):
     """In each path the loosest run is the only one whose p' does not first rise."""
     parts, failures, details = [], [], {}
@@ -129,7 +134,7 @@ def loosest_only_without_p_rise(analyses, paths=None):
     return _result(bool(groups), parts, failures, details)
 
 
-@check
+@check(deciding="fraction of the very loose runs that liquefy without regaining RF = 1")
 def very_loose_liquefy(analyses, very_loose_min_porosity, porosity_tolerance):
     """Very loose runs (n >= threshold) liquefy, and RF never regains 1 after crossing."""
     parts, failures, details = [], [], {}
@@ -148,7 +153,7 @@ def very_loose_liquefy(analyses, very_loose_min_porosity, porosity_tolerance):
     return _result(bool(chosen), parts, failures, details)
 
 
-@check
+@check(deciding="fraction of the medium loose runs in the expected class")
 def medium_loose_temporary(analyses, very_loose_min_porosity, porosity_tolerance,
                            exception_path="UPS", exception_porosity=0.405):
     """Medium-loose runs show temporary liquefaction, except one run with no flow."""
@@ -168,7 +173,7 @@ def medium_loose_temporary(analyses, very_loose_min_porosity, porosity_tolerance
     return _result(bool(chosen), parts, failures, details)
 
 
-@check
+@check(deciding="looser samples with a peak q no lower than a denser one's")
 def peak_q_falls_with_porosity(analyses, paths=None):
     """Within each path, peak q strictly decreases as porosity increases."""
     parts, failures, details = [], [], {}
@@ -185,7 +190,7 @@ def peak_q_falls_with_porosity(analyses, paths=None):
     return _result(bool(groups), parts, failures, details)
 
 
-@check
+@check(deciding="onset pairs out of porosity order", small_strain=True)
 def onsets_ordered_by_porosity(analyses, tol=0.0):
     """RF < 1 onsets: looser => earlier or equal in each path (never = latest)."""
     groups = _by_path(analyses)
@@ -209,7 +214,7 @@ def _fraction_above(upper, lower, grid_points):
     return float(np.mean(above)), float(hi - lo)
 
 
-@check
+@check(deciding="fraction of the common eps_dev range with RF(UPS) > RF(UTC)")
 def rf_generally_above(analyses, porosity_tolerance, upper_path="UPS", lower_path="UTC",
                        min_sample_fraction=0.6, min_aggregate_fraction=0.6,
                        excused_porosities=(), grid_points=2001):
@@ -238,7 +243,7 @@ def rf_generally_above(analyses, porosity_tolerance, upper_path="UPS", lower_pat
     return _result(total > 0, parts, failures, details)
 
 
-@check
+@check(deciding="median Z at the RF = 1 crossings")
 def z_at_rf_crossings(analyses, z_min=4.0, z_max=4.5):
     """Z where RF crosses 1 is "slightly in excess of four": all > z_min, median <= z_max."""
     values = [z for a in analyses for z in a.rf.Z_at_crossings]
@@ -265,7 +270,7 @@ def _rf_dip_is_temporary(a, near_one):
     return bool(np.max(a.RF_smooth[k:]) >= 1.0 - near_one)
 
 
-@check
+@check(deciding="fraction of runs whose q reversal matches a temporary RF < 1")
 def reversal_iff_temporary_rf_dip(analyses, near_one=0.03):
     """A reversal of q happens exactly in the runs whose RF < 1 for part of the run.
 
@@ -289,7 +294,7 @@ def reversal_iff_temporary_rf_dip(analyses, near_one=0.03):
     return _result(bool(analyses), parts, failures, details)
 
 
-@check
+@check(deciding="eps_dev width of RF < 1 of the densest UTC run")
 def brief_rf_dip(analyses, porosity_tolerance, path="UTC", porosity=0.405,
                  paper_interval=(0.06, 0.08), max_total_width=0.05):
     """One run goes RF < 1 only briefly: >= 1 interval, RF regains 1, total width small."""
@@ -314,7 +319,7 @@ def brief_rf_dip(analyses, porosity_tolerance, path="UTC", porosity=0.405,
     return _result(True, parts, failures, details)
 
 
-@check
+@check(deciding="smaller of the fractions with a UPS onset no earlier / peak q no lower")
 def path_more_resistant(analyses, porosity_tolerance, stronger_path="UPS",
                         weaker_path="UTC", min_fraction=0.8):
     """Per sample: onset on the stronger path no earlier and peak q no lower; each
@@ -399,14 +404,19 @@ def _bind(claim, shared, file):
     return kwargs
 
 
-def evaluate_claims(analyses, claims_file):
-    """Run every claim of ``claims_file`` on ``analyses``; list of ``ClaimResult``."""
+def evaluate_claims(analyses, claims_file, small_strain_only=False):
+    """Run every claim of ``claims_file`` on ``analyses``; list of ``ClaimResult``.
+    ``small_strain_only``: the runs stopped early, so only SMALL_STRAIN_CHECKS
+    are run (the others are untested: passed None)."""
     shared, claims = load_claims(claims_file)
     results = []
     for claim in claims:
         kwargs = _bind(claim, shared, claims_file)
         fn = CHECKS[claim["check"]["function"]]
-        passed, summary, details = fn(analyses, **kwargs)
+        if small_strain_only and fn.__name__ not in SMALL_STRAIN_CHECKS:
+            passed, summary, details = None, "not tested: the runs stop before the strains it needs", {}
+        else:
+            passed, summary, details = fn(analyses, **kwargs)
         results.append(ClaimResult(
             id=str(claim["id"]), section=str(claim["section"]),
             quote=" ".join(str(claim["quote"]).split()), function=fn.__name__,

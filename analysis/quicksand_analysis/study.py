@@ -34,6 +34,14 @@ CLASS_ORDER = ("liquefaction", "strain softening", "temporary liquefaction", "no
 SMALL_STRAIN = 5e-4
 """eps_dev at which the sliding fraction is read (RF falls below 1 about there)."""
 
+DECIDED_BEFORE = 0.8
+"""A run stopped early at eps_dev h (a condition's eps_dev_end) decides a
+minimum or a peak only where it lies before this fraction of h: nearer the
+end the curve may still be falling (or rising) past it."""
+
+BEYOND = "beyond the horizon"
+"""The class of a run stopped early: it needs the whole strain range."""
+
 
 @dataclasses.dataclass
 class RunNumbers:
@@ -56,6 +64,17 @@ class RunNumbers:
     z_start: float
     z_mech_start: float
     rattlers_start: float   # fraction of particles with fewer than 2 contacts at the start (nan: no snapshot)
+    horizon: float = math.inf  # where the run stopped, when before the study's eps_dev_end
+    # (Beyond the horizon: onset, min RF and peak q are nan, the class BEYOND;
+    # an onset nan in a run with a finite horizon means "not by the horizon".)
+
+    def decided(self, key):
+        """Whether the run decides quantity `key` (an onset: whether it has one or ran the whole range)."""
+        if key == "onset":
+            return math.isfinite(self.onset) or math.isinf(self.horizon)
+        if key == "cls":
+            return self.cls != BEYOND
+        return math.isfinite(getattr(self, key))
 
 
 @dataclasses.dataclass
@@ -118,17 +137,25 @@ def _rattlers(run):
     return float(np.mean(counts < 2))
 
 
-def run_numbers(condition, replicate, analysis):
-    """The numbers of one analysed run (summary.RunAnalysis)."""
+def run_numbers(condition, replicate, analysis, horizon=None):
+    """The numbers of one analysed run (summary.RunAnalysis); `horizon`: the
+    eps_dev its condition stops at, when before the study's end (what lies
+    beyond DECIDED_BEFORE of it is left undecided)."""
     df = analysis.run.data
     eps = df["eps_dev"].to_numpy(dtype=float)
     inertial = df["inertial_number"].to_numpy(dtype=float) if "inertial_number" in df else np.full(len(df), np.nan)
     onset = analysis.rf.onset_eps_dev
+    h = math.inf if horizon is None else float(horizon)
+    within = lambda at: at < DECIDED_BEFORE * h  # noqa: E731
+    rf_decided = within(analysis.rf.min_RF_eps_dev)
     return RunNumbers(
         condition=condition, replicate=replicate, path=analysis.path, porosity=analysis.porosity,
         file=analysis.meta.file, onset=math.nan if onset is None else float(onset),
-        peak_q=analysis.cls.peak_q, min_rf=analysis.rf.min_RF, min_rf_eps_dev=analysis.rf.min_RF_eps_dev,
-        cls=analysis.cls.label, regains=analysis.rf.regains_RF1,
+        peak_q=analysis.cls.peak_q if within(analysis.cls.peak_eps_dev) else math.nan,
+        min_rf=analysis.rf.min_RF if rf_decided else math.nan,
+        min_rf_eps_dev=analysis.rf.min_RF_eps_dev if rf_decided else math.nan,
+        cls=analysis.cls.label if math.isinf(h) else BEYOND, regains=analysis.rf.regains_RF1,
+        horizon=h,
         # (The first output is before the first step, at the sample's own
         # velocity gradient: the second is the loading's.)
         inertial_start=float(inertial[min(1, len(inertial) - 1)]), inertial_median=float(np.nanmedian(inertial)),
@@ -158,8 +185,9 @@ def evaluate_study(plan, claims_file, window=DEFAULT_WINDOW):
         per_claim = collections.defaultdict(list)  # id -> [(passed, value, summary)]
         for k, files in sorted(cond["sets"].items(), key=lambda kv: int(kv[0])):
             analyses = analyze_runs(read_runs(files), window)
-            runs += [run_numbers(cond["key"], int(k), a) for a in analyses]
-            results = evaluate_claims(_claimed(analyses, claim_porosities), claims_file)
+            runs += [run_numbers(cond["key"], int(k), a, cond.get("eps_dev_end")) for a in analyses]
+            results = evaluate_claims(_claimed(analyses, claim_porosities), claims_file,
+                                      small_strain_only=cond.get("eps_dev_end") is not None)
             if claim_list is None:
                 claim_list = [(r.id, r.quote, r.function) for r in results]
             for r in results:
@@ -175,7 +203,8 @@ def evaluate_study(plan, claims_file, window=DEFAULT_WINDOW):
                 value=float(np.median(values)) if values else math.nan,
                 value_min=min(values) if values else math.nan, value_max=max(values) if values else math.nan,
                 summary=outcomes[0][2] if outcomes else ""))
-    conditions = [{k: c[k] for k in ("key", "label", "value") if k in c} for c in plan["conditions"]]
+    conditions = [{k: c[k] for k in ("key", "label", "value", "eps_dev_end") if c.get(k) is not None}
+                  for c in plan["conditions"]]
     return StudyResult(plan["study"], plan.get("settings") or {}, conditions, runs, cells, claim_list or [])
 
 
@@ -232,9 +261,11 @@ def summary_rows(result):
         row = {"condition": cond, "path": path, "porosity": porosity, "sets": len(runs),
                "class": majority_class(runs),
                "classes": ";".join(f"{c}:{n}" for c, n in collections.Counter(r.cls for r in runs).items()),
-               "never_below_1": sum(1 for r in runs if math.isnan(r.onset))}
+               "never_below_1": sum(1 for r in runs if math.isnan(r.onset) and math.isinf(r.horizon))}
         for q in SUMMARY_QUANTITIES:
             row[f"{q}_median"], row[f"{q}_min"], row[f"{q}_max"] = _stats([getattr(r, q) for r in runs])
+        row["eps_dev_end"] = min(r.horizon for r in runs) if any(math.isfinite(r.horizon) for r in runs) else ""
+        row["onset_after_horizon"] = sum(1 for r in runs if math.isnan(r.onset) and math.isfinite(r.horizon))
         rows.append(row)
     return rows
 
@@ -254,7 +285,7 @@ def transition_rows(result):
         series = sorted(((p, majority_class(runs), len(runs)) for (c, pa, p), runs in groups.items()
                          if c == cond and pa == path), key=lambda t: -t[0])
         for (n_loose, cls_loose, k_loose), (n_dense, cls_dense, k_dense) in zip(series, series[1:]):
-            if cls_loose != cls_dense:
+            if cls_loose != cls_dense and BEYOND not in (cls_loose, cls_dense):
                 rows.append({"condition": cond, "path": path, "looser": n_loose, "looser_class": cls_loose,
                              "denser": n_dense, "denser_class": cls_dense,
                              "sets": min(k_loose, k_dense)})

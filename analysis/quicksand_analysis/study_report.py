@@ -154,21 +154,31 @@ def agreement_items(rows, what_differs="differ"):
         by_quantity.setdefault(r["quantity"], []).append(r)
     items = []
     for quantity, rs in by_quantity.items():
-        ok = sum(r["agree"] for r in rs)
-        items.append(f"{quantity}: {rs[0]['reference']} and {rs[0]['other']} agree in {ok} of {len(rs)} "
-                     f"(path, porosity)"
-                     + ("" if ok == len(rs) else f"; they {what_differs} for " + "; ".join(
+        ok = sum(1 for r in rs if r["agree"] is True)
+        open_ = sum(1 for r in rs if r["agree"] is None)
+        pairs = sorted({(r["reference"], r["other"]) for r in rs})
+        between = " and ".join(pairs[0]) if len(pairs) == 1 else "; ".join(" and ".join(p) for p in pairs) + ","
+        items.append(f"{quantity}: {between} agree in {ok} of {len(rs)} (path, porosity)"
+                     + (f", {open_} undecided (a run stops before it)" if open_ else "")
+                     + ("" if ok + open_ == len(rs) else f"; they {what_differs} for " + "; ".join(
                          f"{r['path']} n={r['porosity']:.4g} ({_g(r['at_reference'])} vs {_g(r['at_other'])}"
                          + (f", allowed {_g(r['allowed'])} by {r['basis']}" if r["quantity"] != "class" else "")
-                         + ")" for r in rs if not r["agree"])))
+                         + ")" for r in rs if r["agree"] is False)))
     return items
 
 
+VERDICT = {True: "yes", False: "no", None: "undecided"}
+
+
 def agreement_table(rows):
-    table = [[r["path"], f"{r['porosity']:.4g}", r["quantity"], _g(r["at_reference"]), _g(r["at_other"]),
-              _g(r["difference"]), _g(r["allowed"]), "yes" if r["agree"] else "no", r["basis"]] for r in rows]
-    return ("table", ["path", "porosity", "quantity", rows[0]["reference"], rows[0]["other"], "difference",
-                      "allowed", "agree", "by"], table)
+    """One row per path, porosity and quantity; the two conditions named in
+    the header when every row compares the same two, else on each row."""
+    same = len({(r["reference"], r["other"]) for r in rows}) == 1
+    table = [[r["path"], f"{r['porosity']:.4g}", r["quantity"]] + ([] if same else [r["reference"], r["other"]])
+             + [_g(r["at_reference"]), _g(r["at_other"]), _g(r["difference"]), _g(r["allowed"]),
+                VERDICT[r["agree"]], r["basis"]] for r in rows]
+    names = [rows[0]["reference"], rows[0]["other"]] if same else ["faster", "slower", "at faster", "at slower"]
+    return ("table", ["path", "porosity", "quantity", *names, "difference", "allowed", "agree", "by"], table)
 
 
 def timestep_blocks(result):
@@ -188,14 +198,22 @@ def convergence_blocks(result):
     rows = convergence_rows(result)
     if not rows:
         return [("p", "Convergence needs two rates or more.")]
-    slowest, nxt = rows[0]["slowest"], rows[0]["next_slowest"]
-    blocks = [("p", f"The two slowest rates, {nxt} and {slowest}: a quantity has converged for a path and "
-                    "porosity when their medians over the replicate sets differ by no more than the sets' "
-                    "scatter (or the floor, where they scatter less)."),
-              ("list", agreement_items(rows, "have not converged")), agreement_table(rows)]
-    # The base results (factor 1) beside the slowest.
+    slowest = rows[0]["slowest"]
+    stopped = [c for c in result.conditions if c.get("eps_dev_end") is not None]
+    blocks = [("p", "Per quantity, the two slowest rates that decide it: a quantity has converged for a path "
+                    "and porosity when their medians over the replicate sets differ by no more than the sets' "
+                    "scatter (or the floor, where they scatter less)."
+                    + (" Runs stopped early (" + ", ".join(c["label"] for c in stopped) + ") decide only what "
+                       "lies well within their strain: the onset (one not reached by the end counts as that end "
+                       "or later), the sliding fraction, a minimum RF or peak q already passed; never the class."
+                       if stopped else ""))]
+    blocks += [("list", agreement_items(rows, "have not converged")), agreement_table(rows)]
+    # The base results (factor 1) beside the slowest rate run to the end.
     base = [c for c in result.conditions if float(c["value"]) == 1.0]
-    if base and base[0]["key"] not in (slowest, nxt):
+    full = [c["key"] for c in sorted(result.conditions, key=lambda c: float(c["value"]))
+            if c.get("eps_dev_end") is None]
+    slowest = full[0] if full else slowest
+    if base and base[0]["key"] != slowest:
         from .study import group_runs, majority_class
         groups = group_runs(result)
         notes = []

@@ -6,9 +6,11 @@ column of the claims matrix, and the time-step study's comparison."""
 
 import pytest
 
+import synthetic_runs as S
+import test_studies
 from quicksand_analysis.agreement import (CONVERGED, convergence_rows, converged_cells, converged_matrix_rows,
                                           timestep_rows)
-from quicksand_analysis.study import evaluate_study
+from quicksand_analysis.study import BEYOND, SMALL_STRAIN, evaluate_study
 from test_studies import CLAIMS, C4, plan, sets  # noqa: F401  (sets: the replicate sets' fixture)
 
 # sets: "ok1".."ok3" paper-like and alike; "late": UTC 0.419's onset three
@@ -26,8 +28,8 @@ def test_converged_when_the_two_slowest_agree_everywhere(sets):
     assert rows and all(r["converged"] for r in rows)
     # Every quantity of every path and porosity is judged.
     assert {r["quantity"] for r in rows} == {"RF < 1 onset", "min RF", "eps_dev of the minimum RF", "peak q (kPa)",
-                                             "class"}
-    assert len(rows) == 5 * 2 * 6
+                                             f"sliding fraction at eps_dev {SMALL_STRAIN:g}", "class"}
+    assert len(rows) == 6 * 2 * 6
 
 
 def test_a_difference_beyond_the_floor_is_converged_when_the_replicates_scatter_as_much(sets):
@@ -81,3 +83,70 @@ def test_the_time_steps_against_the_first_listed(sets):
     bad = {(r["path"], r["porosity"], r["quantity"]) for r in rows if r["other"] == "stiffness0.25" and not r["agree"]}
     assert ("UTC", 0.419, "RF < 1 onset") in bad and all((p, n) == ("UTC", 0.419) for p, n, _ in bad)
     assert all("one set" in r["basis"] for r in rows if r["quantity"] not in ("class",) and not r["agree"])
+
+
+# ---- slow rates run only to a small strain (a condition's eps_dev_end)
+
+
+@pytest.fixture(scope="module")
+def prefixes(tmp_path_factory):
+    """The paper-like sets stopped at eps_dev 0.02 and 0.003, and the late-onset set stopped at 0.003."""
+    out = {}
+    for name, end, modify in (("ok1_to0.02", 0.02, None), ("ok2_to0.02", 0.02, None),
+                              ("ok1_to0.003", 0.003, None), ("late_to0.003", 0.003, test_studies.later_onset_utc_0419)):
+        out[name] = S.paper_like_set(str(tmp_path_factory.mktemp(name)), modify, eps=S.eps_grid(end=end, fine_end=end))
+    return out
+
+
+def stopped_plan(conditions):
+    """plan() with each condition's eps_dev_end (None: the whole run)."""
+    p = plan("rate", [(key, value, file_sets) for key, value, file_sets, _ in conditions])
+    for c, (_, _, _, end) in zip(p["conditions"], conditions):
+        c["eps_dev_end"] = end
+    return p
+
+
+def test_a_run_stopped_early_decides_its_onset_and_what_it_has_passed_never_the_class(sets, prefixes):
+    result = evaluate_study(stopped_plan([
+        ("x1", 1.0, [sets["ok1"], sets["ok2"]], None), ("x0.1", 0.1, [sets["ok2"], sets["ok3"]], None),
+        ("x0.01", 0.01, [prefixes["ok1_to0.02"], prefixes["ok2_to0.02"]], 0.02)]), CLAIMS)
+    rows = {(r["path"], r["porosity"], r["quantity"]): r for r in convergence_rows(result)}
+    # Onsets before 0.02: judged between the stopped rate and the next one (the same curves: converged).
+    r = rows[("UTC", 0.425, "RF < 1 onset")]
+    assert (r["slowest"], r["next_slowest"], r["converged"]) == ("x0.01", "x0.1", True)
+    assert r["at_slowest"] == pytest.approx(S.rf_onset("UTC", 0.425), rel=0.05)
+    # UTC 0.408's onset (0.030) lies after the stop: "0.02 or later" neither agrees nor differs.
+    r = rows[("UTC", 0.408, "RF < 1 onset")]
+    assert r["slowest"] == "x0.01" and r["converged"] is None and "undecided" in r["basis"]
+    # The class and a peak after 0.8 of the stop (0.405's): read from the two slowest whole runs.
+    for key in (("UTC", 0.405, "class"), ("UTC", 0.405, "peak q (kPa)")):
+        assert (rows[key]["slowest"], rows[key]["next_slowest"], rows[key]["converged"]) == ("x0.1", "x1", True)
+    # A peak well before the stop (0.425's) is decided by the stopped runs.
+    assert rows[("UTC", 0.425, "peak q (kPa)")]["slowest"] == "x0.01"
+    assert rows[("UTC", 0.425, f"sliding fraction at eps_dev {SMALL_STRAIN:g}")]["converged"] is True
+    stopped = [r for r in result.runs if r.condition == "x0.01"]
+    assert {r.cls for r in stopped} == {BEYOND}
+    # Only the onset-order claim is checked on runs stopped early; C4 at the converged
+    # rate comes from the whole runs.
+    tested = {c.claim for c in result.cells if c.condition == "x0.01" and c.holds is not None}
+    assert tested == {"C5-onset-order"}
+    cells = {claim: (holds, note) for claim, holds, _, note in converged_cells(result)}
+    assert cells["C5-onset-order"][0] is True and "x0.01" in cells["C5-onset-order"][1]
+    assert cells[C4][0] is True and "x0.1" in cells[C4][1] and "x0.01" not in cells[C4][1]
+
+
+def test_an_onset_after_the_stop_differs_when_even_the_stop_is_later_than_allowed(sets, prefixes):
+    # UTC 0.419's onset at 0.0042 in the slowest runs, stopped at 0.003: "0.003 or later"
+    # against 0.0014 at the next rate is later by more than 25 %.
+    result = evaluate_study(stopped_plan([
+        ("x0.1", 0.1, [sets["ok1"], sets["ok2"]], None),
+        ("x0.01", 0.01, [prefixes["late_to0.003"]], 0.003)]), CLAIMS)
+    (r,) = rows_for(convergence_rows(result), "UTC", 0.419, "RF < 1 onset")
+    assert r["converged"] is False and r["at_slowest"] == pytest.approx(0.003, rel=0.01)
+    assert "counted at that end" in r["basis"]
+    # The same stop on unaltered curves (onset 0.0014 < 0.003): converged.
+    same = evaluate_study(stopped_plan([
+        ("x0.1", 0.1, [sets["ok1"], sets["ok2"]], None),
+        ("x0.01", 0.01, [prefixes["ok1_to0.003"]], 0.003)]), CLAIMS)
+    (r,) = rows_for(convergence_rows(same), "UTC", 0.419, "RF < 1 onset")
+    assert r["converged"] is True

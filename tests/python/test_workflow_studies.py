@@ -148,3 +148,28 @@ def test_the_replicate_study_pools_its_sets():
     pooled = conds[-1]
     assert sorted(pooled.sets) == [1, 2, 3]
     assert pooled.sets[2] == conds[1].sets[2]  # the same runs, not new ones
+
+
+def test_a_slow_rate_stopped_early_is_its_own_run_with_its_own_stop():
+    config = default_config()
+    config["studies"]["rate"]["factors"] = [1, 0.1, {"factor": 0.01, "eps_dev_end": 0.02},
+                                            {"factor": 0.003, "eps_dev_end": config["eps_dev_end"]}]
+    conds = sp.conditions(config, "rate")
+    assert [(c.key, c.eps_dev_end) for c in conds] == [("x1", None), ("x0.1", None), ("x0.01", 0.02),
+                                                       ("x0.003", None)]  # (an end at eps_dev_end is the whole run)
+    run = conds[2].sets[2][0]
+    assert run.name == f"{run.path}_n{config['porosities'][0]:.3f}_r2_x0.01_to0.02"
+    doc = sp.run_json(config, run)
+    whole = sp.run_json(config, sp.RunSpec(run.path, run.sample, 0.01))
+    assert doc["stop"] == {"eps_dev": 0.02} and whole["stop"] == {"eps_dev": config["eps_dev_end"]}
+    assert {k: v for k, v in doc.items() if k != "stop"} == {k: v for k, v in whole.items() if k != "stop"}
+    plan = sp.plan_json(config, "rate", "runs")
+    assert [c["eps_dev_end"] for c in plan["conditions"]] == [None, None, 0.02, None]
+    assert "to eps_dev=0.02" in sp.describe_run(config, run)
+
+
+def test_a_stopped_factor_must_say_where(wf, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("studies: {rate: {factors: [1, {factor: 0.01}]}}\n")
+    proc = snakemake(wf, "-n", "--configfile", str(bad), check=False)
+    assert proc.returncode != 0 and "factors" in proc.stdout + proc.stderr

@@ -266,11 +266,23 @@ properties:
         default: {}
         properties:
           factors:
-            description: factors on every strain path's rates (1 = the base runs)
+            description: >
+              factors on every strain path's rates (1 = the base runs); an item
+              {factor, eps_dev_end} runs that factor only to eps_dev_end (the
+              small-strain prefix of its runs, which are the same bits as far as
+              they go)
             type: array
             minItems: 1
             default: [1, 0.3, 0.1]
-            items: {type: number, exclusiveMinimum: 0}
+            items:
+              oneOf:
+                - {type: number, exclusiveMinimum: 0}
+                - type: object
+                  required: [factor, eps_dev_end]
+                  additionalProperties: false
+                  properties:
+                    factor: {type: number, exclusiveMinimum: 0}
+                    eps_dev_end: {type: number, exclusiveMinimum: 0}
           replicates:
             description: replicate sets per factor (the base samples are set 1)
             type: integer

@@ -15,6 +15,7 @@ Runs, ``results/runs/{run}.h5``::
 
     UTC_n0.425             a strain path on a sample, at the config's rates and law
     UTC_n0.425_r2_x0.3     ... on replicate 2, the rates times 0.3
+    UTC_n0.425_x0.01_to0.02 ... stopped at eps_dev 0.02 (a slow rate's small-strain prefix)
     UTC_n0.425_mindlin-noslip   ... with another tangential law
     UTC_n0.425_dt-stiffness0.25 ... with another time step than the runs' (shear_timestep)
     CTX_n0.425_csr0.1      a cyclic undrained triaxial test at CSR 0.1 (CPS: plane strain)
@@ -100,6 +101,7 @@ class RunSpec:
     csr: float | None = None  # a cyclic test's
     lateral_stress: float | None = None  # a drained test's, when not the samples' mean stress
     timestep: str | None = None  # JSON of the engine's timestep when not the runs' (shear_timestep)
+    eps_dev_end: float | None = None  # where the run stops, when not the config's eps_dev_end
 
     @property
     def name(self) -> str:
@@ -114,6 +116,8 @@ class RunSpec:
             name += f"_p{factor_label(self.lateral_stress / 1e3)}kPa"
         if self.timestep is not None:
             name += f"_dt-{timestep_tag(json.loads(self.timestep))}"
+        if self.eps_dev_end is not None:
+            name += f"_to{factor_label(self.eps_dev_end)}"
         return name
 
 
@@ -126,6 +130,7 @@ class Condition:
     label: str          # for people, e.g. "rate x0.3"
     value: object       # the axis value (a factor, a law, a protocol, a replicate number)
     sets: dict          # replicate k -> [RunSpec], one per path and porosity
+    eps_dev_end: float | None = None  # where its runs stop, when not the config's eps_dev_end
 
     def runs(self):
         return [r for runs in self.sets.values() for r in runs]
@@ -153,15 +158,38 @@ def _sets(config, porosities, replicates, make):
     return {k: [make(path, p, k) for path in paths for p in porosities] for k in range(1, replicates + 1)}
 
 
+def rate_factors(config: dict) -> list[tuple[float, float | None]]:
+    """The rate study's (factor, eps_dev_end) pairs. A factor is a number, or
+    {factor, eps_dev_end} for a slow rate run only as far as its small-strain
+    quantities: a run's first strains are the same bits whatever its end, so the
+    prefix costs eps_dev_end / config.eps_dev_end of the whole run. None: the
+    config's eps_dev_end."""
+    full = float(config["eps_dev_end"])
+    out = []
+    for item in _study(config, "rate").get("factors", []):
+        if isinstance(item, dict):
+            end = item.get("eps_dev_end")
+            end = None if end is None or float(end) >= full else float(end)
+            out.append((float(item["factor"]), end))
+        else:
+            out.append((float(item), None))
+    return out
+
+
 def conditions(config: dict, name: str) -> list[Condition]:
     """The conditions of study `name` (empty when the config has no such study)."""
     s = _study(config, name)
     if name == "rate":
         porosities, k = study_porosities(config, name), int(s.get("replicates", 1))
-        return [Condition(name, f"x{factor_label(f)}", f"rate x{factor_label(f)}", float(f),
-                          _sets(config, porosities, k,
-                                lambda path, p, r, f=f: RunSpec(path, SampleSpec(p, replicate=r), float(f))))
-                for f in s.get("factors", [])]
+        out = []
+        for f, end in rate_factors(config):
+            label = f"rate x{factor_label(f)}" + (f" to eps_dev {end:g}" if end is not None else "")
+            out.append(Condition(name, f"x{factor_label(f)}", label, f,
+                                 _sets(config, porosities, k,
+                                       lambda path, p, r, f=f, end=end: RunSpec(
+                                           path, SampleSpec(p, replicate=r), f, eps_dev_end=end)),
+                                 eps_dev_end=end))
+        return out
     if name == "replicates":
         # Each set on its own (how far one sample set is from another), then
         # all of them together: a claim holds when it holds in k of K sets.
@@ -286,6 +314,8 @@ def run_json(config: dict, run: RunSpec) -> dict:
         doc["control"] = ec.scale_rates(doc["control"], run.rate_factor)
     if run.law is not None:
         doc.setdefault("contact", {})["tangential"] = run.law
+    if run.eps_dev_end is not None:
+        doc["stop"]["eps_dev"] = run.eps_dev_end
     doc["meta"].update({"sample": run.sample.name, "replicate": run.sample.replicate,
                         "protocol": run.sample.protocol, "rate_factor": run.rate_factor,
                         "tangential": doc.get("contact", {}).get("tangential", "mindlin_deresiewicz"),
@@ -314,7 +344,8 @@ def describe_run(config: dict, run: RunSpec) -> str:
     if run.path == DRAINED_PATH:
         d = config.get("drained") or {}
         return f"drained triaxial to axial strain {float(d.get('axial_strain', 0.2)):g}"
-    return f"along {run.path} to eps_dev={float(config['eps_dev_end']):g}"
+    end = run.eps_dev_end if run.eps_dev_end is not None else float(config["eps_dev_end"])
+    return f"along {run.path} to eps_dev={end:g}"
 
 
 def plan_json(config: dict, name: str, runs_dir: str) -> dict:
@@ -328,7 +359,7 @@ def plan_json(config: dict, name: str, runs_dir: str) -> dict:
         "settings": copy.deepcopy(_study(config, name)),
         "claim_porosities": [float(p) for p in config["porosities"]],
         "conditions": [
-            {"key": c.key, "label": c.label, "value": c.value,
+            {"key": c.key, "label": c.label, "value": c.value, "eps_dev_end": c.eps_dev_end,
              "sets": {str(k): [f"{runs_dir}/{r.name}.h5" for r in runs] for k, runs in c.sets.items()}}
             for c in conditions(config, name)],
     }
