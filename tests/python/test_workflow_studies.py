@@ -31,8 +31,9 @@ def wf(tmp_path_factory):
 
 
 @pytest.mark.parametrize("target, shear, prepare", [
-    # factors 4 x replicate sets 3 x (6 + 3) porosities x 2 paths; samples (6 + 3) x 3
-    ("study_rate", 4 * 3 * (BASE + SWEEP) * PATHS, (BASE + SWEEP) * 3),
+    # factors 6 (three of them stopped early) x replicate sets 3 x (6 + 3) porosities x 2 paths;
+    # samples (6 + 3) x 3
+    ("study_rate", 6 * 3 * (BASE + SWEEP) * PATHS, (BASE + SWEEP) * 3),
     # 3 sets x 6 x 2; samples 6 x 3
     ("study_replicates", 3 * BASE * PATHS, BASE * 3),
     # 2 laws on the base samples
@@ -53,16 +54,17 @@ def test_each_target_has_the_jobs_of_its_config(wf, target, shear, prepare):
 
 
 def test_studies_share_the_base_experiments_jobs(wf):
-    # Rate: 216; the replicate study's sets 2 and 3 are the rate study's factor-1
+    # Rate: 324; the replicate study's sets 2 and 3 are the rate study's factor-1
     # sets; tangential adds the other law's 12; preparation the converged 18;
     # the time steps other than the runs' 2 x 36; the cyclic tests 36; the
     # drained 6 (their undrained runs are base runs).
     together = dry_counts(wf, "--", "all", "studies")
-    assert together["shear"] == 216 + 12 + 18 + 72 + 36 + 6
+    assert together["shear"] == 324 + 12 + 18 + 72 + 36 + 6
     assert together["prepare"] == (BASE + SWEEP) * 3 + (BASE + SWEEP)
     out = snakemake(wf, "-n", "study_rate").stdout
     assert "results/runs/UTC_n0.425.h5" in out and "UTC_n0.425_x1" not in out
     assert "results/runs/UTC_n0.4165_r3_x0.1.h5" in out
+    assert "results/runs/UTC_n0.4165_r3_x0.001_to0.004.h5" in out
 
 
 def test_no_studies_in_the_config_leaves_their_targets_empty(wf, tmp_path):
