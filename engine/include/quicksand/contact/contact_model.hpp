@@ -85,7 +85,6 @@ class ContactModel {
 
   // Every registered law's name, by kind (for `dem models` and messages).
   static std::vector<const char*> normal_names() { return contact_detail::names_of(NormalLaws{}); }
-  static std::vector<const char*> damping_names() { return contact_detail::names_of(DampingLaws{}); }
   static std::vector<const char*> tangential_names() { return contact_detail::names_of(TangentialLaws{}); }
 
  private:

@@ -46,7 +46,6 @@ class StressServo : public Control {
   void save(hid_t group) const override;
   void restore(hid_t group) override;
   std::string describe() const override;
-  double last_stress_error() const { return last_error_; }
   int good_steps() const { return good_steps_; }
 
  private:
