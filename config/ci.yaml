@@ -59,7 +59,7 @@ shear:
 
 # Every study, small: two rates, two replicate sets, one sweep porosity.
 studies:
-  sweep: [0.4095]
+  extra_porosities: [0.4095]
   rate:
     factors: [1, 0.5, 0.25]     # two slower factors: the convergence verdict has a pair to judge
     replicates: 2

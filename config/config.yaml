@@ -92,7 +92,7 @@ shear:
 studies:
   # Porosities the rate and preparation studies run beside the base ones, to
   # locate where the response changes class.
-  sweep: [0.4165, 0.4095, 0.4025]
+  extra_porosities: [0.4165, 0.4095, 0.4025]
   rate:
     # Factors on every strain path's rates. The slowest run only to the strains
     # that decide the small-strain quantities (onset, sliding fraction, an early

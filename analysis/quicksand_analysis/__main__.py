@@ -137,26 +137,24 @@ def _write_csv(file, rows, columns=None):
 
 def cmd_study(args):
     from .claims import load_claims
-    from .agreement import convergence_rows, converged_matrix_rows, timestep_rows
-    from .study import MATRIX_COLUMNS, evaluate_study, load_plan, matrix_rows, summary_rows
-    from .study import transition_rows
+    from .studies import STUDIES
+    from .study import MATRIX_COLUMNS, derived_matrix_rows, evaluate_study, load_plan, matrix_rows, summary_rows
     from .study_figures import write_study_figures
-    from .study_report import save_result, write_study_report
+    from .study_report import extra_column, save_result, write_study_report
 
     load_claims(args.claims)
     plan = load_plan(args.plan)
     result = evaluate_study(plan, args.claims, args.smooth)
     out = args.outdir
     os.makedirs(out, exist_ok=True)
-    extra = converged_matrix_rows(result) if result.study == "rate" else []
-    _write_csv(os.path.join(out, "claims_matrix.csv"), matrix_rows(result) + extra, list(MATRIX_COLUMNS))
+    if result.study not in STUDIES:
+        raise AnalysisError(f"{args.plan}: unknown study {result.study!r}; the studies are {', '.join(STUDIES)}")
+    extra = extra_column(result)
+    extra_rows = derived_matrix_rows(result, extra[1], extra[2]) if extra else []
+    _write_csv(os.path.join(out, "claims_matrix.csv"), matrix_rows(result) + extra_rows, list(MATRIX_COLUMNS))
     _write_csv(os.path.join(out, "summary.csv"), summary_rows(result))
-    if result.study == "rate":
-        _write_csv(os.path.join(out, "convergence.csv"), convergence_rows(result))
-    if result.study == "timestep":
-        _write_csv(os.path.join(out, "agreement.csv"), timestep_rows(result))
-    if result.study in ("rate", "preparation"):
-        _write_csv(os.path.join(out, "transitions.csv"), transition_rows(result))
+    for name, rows in STUDIES[result.study].tables(result).items():
+        _write_csv(os.path.join(out, name), rows)
     figures = write_study_figures(result, os.path.join(out, "figures"))
     save_result(result, os.path.join(out, "result.json"))
     write_study_report(result, figures, os.path.join(out, "report.md"), os.path.join(out, "report.html"))

@@ -25,8 +25,7 @@ import math
 
 import numpy as np
 
-from .claims import DECIDING
-from .study import SMALL_STRAIN, group_runs, majority_class
+from .study import SMALL_STRAIN, ClaimCell, derived_matrix_rows, group_runs, majority_class
 
 FLOORS = {"onset": 0.25, "peak_q": 0.15, "min_rf_eps_dev": 0.02, "min_rf": 0.02, "f_small": 0.02}
 """Default floors (onset, peak_q relative; the others absolute)."""
@@ -182,12 +181,13 @@ def convergence_rows(result):
     return rows
 
 
-def timestep_rows(result):
-    """Time-step study: every time step against the first listed."""
+def against_first_rows(result, floors_key="agreement"):
+    """Every condition against the first listed (the time steps, the swept
+    values), with the floors of the study's settings[floors_key]."""
     if len(result.conditions) < 2:
         return []
     reference = result.conditions[0]["key"]
-    floors = result.settings.get("agreement")
+    floors = result.settings.get(floors_key)
     return [row for c in result.conditions[1:] for row in agreement_rows(result, reference, c["key"], floors)]
 
 
@@ -195,15 +195,18 @@ CONVERGED = "converged"
 """The matrix's condition key of the claims at the converged rate."""
 
 
-def converged_matrix_rows(result):
-    """Rows of the claims matrix (study.MATRIX_COLUMNS) for the rate study's
-    "at the converged rate" column (condition key CONVERGED)."""
-    functions = {cid: fn for cid, _, fn in result.claims}
-    return [{"claim": claim, "condition": CONVERGED, "holds": "" if holds is None else ("true" if holds else "false"),
-             "value": value, "held": "", "sets": "", "value_min": "", "value_max": "",
-             "deciding_number": DECIDING.get(functions.get(claim), ""), "study": result.study,
-             "condition_label": "at the converged rate", "summary": note}
+def converged_column(result):
+    """The rate study's "at the converged rate" column of the claims matrix,
+    as ClaimCells (condition key CONVERGED; held and tested 0: it is read
+    from two rates, not counted over sets)."""
+    return [ClaimCell(claim=claim, condition=CONVERGED, holds=holds, held=0, tested=0, value=value,
+                      value_min=value, value_max=value, summary=note)
             for claim, holds, value, note in converged_cells(result)]
+
+
+def converged_matrix_rows(result):
+    """Rows of the claims matrix (study.MATRIX_COLUMNS) for the column at the converged rate."""
+    return derived_matrix_rows(result, "at the converged rate", converged_column(result))
 
 
 def converged_cells(result):

@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .cyclic import cycle_coordinate, signed_q  # noqa: E402
-from .figures import STYLE, _save, porosity_colors  # noqa: E402
+from .figures import STYLE, save_figure, porosity_colors  # noqa: E402
 from .io import porosity_label, read_run  # noqa: E402
 
 KPA = 1e-3
@@ -119,6 +119,6 @@ def write_cyclic_figures(results, double_amplitude, p_ratio, outdir):
         for stem, fig in (("cyclic_csr_nl", csr_nl(results, double_amplitude, p_ratio)),
                           ("cyclic_butterfly", butterfly(results)), ("cyclic_rf", rf_by_cycle(results))):
             title = fig._suptitle.get_text()
-            _save(fig, outdir, stem)
+            save_figure(fig, outdir, stem)
             out.append((os.path.join(outdir, f"{stem}.png"), title))
     return out

@@ -9,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .figures import STYLE, _save, porosity_colors  # noqa: E402
+from .figures import STYLE, save_figure, porosity_colors  # noqa: E402
 from .io import porosity_label, read_run  # noqa: E402
 
 KPA = 1e-3
@@ -53,5 +53,5 @@ def write_drained_figures(drained, undrained_files, outdir):
     with plt.rc_context(STYLE):
         fig = drained_response(drained, undrained)
         title = fig._suptitle.get_text()
-        _save(fig, outdir, "drained_response")
+        save_figure(fig, outdir, "drained_response")
     return [(os.path.join(outdir, "drained_response.png"), title)]

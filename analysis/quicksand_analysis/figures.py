@@ -84,7 +84,7 @@ class FigureSpec:
     caption: str
 
 
-def _safe(name):
+def safe_name(name):
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
 
 
@@ -97,10 +97,10 @@ def figure_plan(paths):
             number = PAPER_NUMBERS.get((kind, path.upper()))
             caption = title.format(path=path)
             if number:
-                paper.append((number, FigureSpec(f"fig{number}_{kind}_{_safe(path)}", kind, path,
+                paper.append((number, FigureSpec(f"fig{number}_{kind}_{safe_name(path)}", kind, path,
                                                  f"Figure {number}. {caption}.")))
             else:
-                extra.append(FigureSpec(f"extra_{kind}_{_safe(path)}", kind, path,
+                extra.append(FigureSpec(f"extra_{kind}_{safe_name(path)}", kind, path,
                                         f"Extra. {caption}."))
     comparison = FigureSpec(COMPARISON_STEM, "rf_comparison", None,
                             "Figure 7. Comparison of evolution of redundancy factor under "
@@ -312,7 +312,7 @@ def _plot_comparison(runs, colors, window=DEFAULT_WINDOW):
     return fig
 
 
-def _save(fig, outdir, stem):
+def save_figure(fig, outdir, stem):
     files = []
     for fmt in FORMATS:
         final = os.path.join(outdir, f"{stem}.{fmt}")
@@ -335,7 +335,7 @@ def make_figures(runs, outdir):
             fig = (_plot_comparison(runs, colors) if spec.kind == "rf_comparison"
                    else _plot_path(spec, runs, colors))
         entries.append({"stem": spec.stem, "caption": spec.caption,
-                        "files": _save(fig, outdir, spec.stem)})
+                        "files": save_figure(fig, outdir, spec.stem)})
     manifest = {"figures": entries, "runs": [r.meta.file for r in runs]}
     write_text(os.path.join(outdir, MANIFEST), json.dumps(manifest, indent=2) + "\n")
     return manifest

@@ -76,7 +76,7 @@ def force_chain_blocks(analyses, out_dir):
     without snapshots are listed in a note; nothing is drawn then.
     """
     from .force_chains import DEFAULT_AXIS, DEFAULT_WIDTH, LW_MEAN, render_force_chains
-    from .figures import _safe
+    from .figures import safe_name
     from .snapshots import list_snapshots
 
     blocks = [("h2", "Force chains"), ("p",
@@ -94,7 +94,7 @@ def force_chain_blocks(analyses, out_dir):
         if not list_snapshots(a.meta.file):
             missing.append(a)
             continue
-        png = os.path.join(out_dir, f"force_chains_{_safe(a.path)}_n{a.porosity:.3f}.png")
+        png = os.path.join(out_dir, f"force_chains_{safe_name(a.path)}_n{a.porosity:.3f}.png")
         render_force_chains(a.meta.file, png, meta=a.meta,
                             rf_min=(a.rf.min_RF_eps_dev, a.rf.min_RF))
         blocks.append(("figure", png,

@@ -227,6 +227,17 @@ def matrix_rows(result):
     } for c in result.cells]
 
 
+def derived_matrix_rows(result, label, cells):
+    """Matrix rows of a column derived from the others (held and sets blank:
+    not counted over replicate sets), e.g. the rate study's converged one."""
+    functions = {cid: fn for cid, _, fn in result.claims}
+    return [{"claim": c.claim, "condition": c.condition,
+             "holds": "" if c.holds is None else ("true" if c.holds else "false"),
+             "value": c.value, "held": "", "sets": "", "value_min": "", "value_max": "",
+             "deciding_number": DECIDING.get(functions.get(c.claim), ""), "study": result.study,
+             "condition_label": label, "summary": c.summary} for c in cells]
+
+
 def group_runs(result):
     """(condition, path, porosity) -> [RunNumbers] over the replicate sets, in condition order."""
     order = {c["key"]: i for i, c in enumerate(result.conditions)}

@@ -1,19 +1,15 @@
-"""The studies' figures (PNG + PDF, the style of Figures 1-7).
-
-Each study draws what its axis changes:
+"""The studies' figures (PNG + PDF, the style of Figures 1-7): the kinds of
+figure a study draws what its axis changes with. Which of them each study
+draws is its module's (studies/NAME.py, ``figures``):
 
 =======================================  ===========================================
-``rate_stress_paths``                    q-p' at every rate, loosest and densest sample
-``rate_onset_vs_inertial``               RF < 1 onset against the inertial number
-``rate_sliding_vs_inertial``             sliding fraction at eps_dev 5e-4 against it
-``rate_min_rf_vs_inertial``              the minimum RF and peak q against it
-``rate_small_strain``                    f, Z and RF over the first 1 % at each rate (log strain)
-``timestep_q`` / ``timestep_rf``         the time steps side by side
-``timestep_dt``                          the step each method takes over the run
-``replicates_rf_bands``                  RF(eps_dev): median and range over replicates
-``tangential_q`` / ``tangential_rf``     the contact laws side by side
-``preparation_q`` / ``preparation_rf``   the preparation protocols side by side
-``preparation_structure``                their Z and rattler fractions at the start
+``stress_paths_by_condition``            q-p' under every condition, loosest and densest sample
+``against_inertial``                     a run quantity against the inertial number, replicate ranges
+``small_strain_by_condition``            f, Z and RF over the first 1 % under each condition (log strain)
+``timestep_over_run``                    the step each condition takes over the run
+``replicate_bands``                      RF(eps_dev): median and range over replicates
+``side_by_side``                         q and RF, one line style per condition
+``preparation_structure``                Z and rattler fractions at the start, per condition
 =======================================  ===========================================
 
 Stress axes are in kPa on a logarithmic scale where the loose samples' tens
@@ -30,9 +26,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .figures import STYLE, _save, porosity_colors  # noqa: E402
+from .figures import STYLE, save_figure, porosity_colors  # noqa: E402
 from .io import path_sort_key, porosity_label, read_run  # noqa: E402
-from .study import SMALL_STRAIN, group_runs  # noqa: E402
+from .study import group_runs  # noqa: E402
+from .studies import STUDIES  # noqa: E402
 
 KPA = 1e-3
 LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1)))
@@ -89,7 +86,7 @@ def stress_paths_by_condition(result, stem_prefix):
     return {f"{stem_prefix}_stress_paths": fig}
 
 
-def _against_inertial(result, quantity, ylabel, title, log_y):
+def against_inertial(result, quantity, ylabel, title, log_y):
     paths = _paths(result)
     colors = porosity_colors(_porosities(result))
     fig, axes = _grid(1, len(paths))
@@ -125,22 +122,6 @@ def _against_inertial(result, quantity, ylabel, title, log_y):
     return fig
 
 
-def rate_figures(result):
-    figs = stress_paths_by_condition(result, "rate")
-    figs["rate_onset_vs_inertial"] = _against_inertial(
-        result, lambda r: r.onset, "RF < 1 onset, eps_dev (-)",
-        "RF < 1 onset against the inertial number (never below 1: not drawn)", log_y=True)
-    figs["rate_sliding_vs_inertial"] = _against_inertial(
-        result, lambda r: r.f_small, f"sliding fraction f at eps_dev {SMALL_STRAIN:g} (-)",
-        "Sliding contacts early in the run against the inertial number", log_y=False)
-    figs["rate_min_rf_vs_inertial"] = _against_inertial(
-        result, lambda r: r.min_rf, "minimum RF (-)", "The minimum RF against the inertial number", log_y=False)
-    figs["rate_peak_q_vs_inertial"] = _against_inertial(
-        result, lambda r: r.peak_q * KPA, "peak q (kPa)", "Peak q against the inertial number", log_y=True)
-    figs.update(small_strain_by_condition(result, "rate"))
-    return figs
-
-
 def small_strain_by_condition(result, stem_prefix, until=0.01):
     """f, Z and RF over the first `until` of eps_dev (log axis) for the loosest
     and the densest sample, one line style per condition (replicate set 1)."""
@@ -172,9 +153,8 @@ def small_strain_by_condition(result, stem_prefix, until=0.01):
     return {f"{stem_prefix}_small_strain": fig}
 
 
-def timestep_figures(result):
-    figs = side_by_side(result, "timestep")
-    figs.update(small_strain_by_condition(result, "timestep"))
+def timestep_over_run(result):
+    """dt against eps_dev under each condition, loosest and densest sample."""
     porosities = _porosities(result)
     chosen = [porosities[0], porosities[-1]] if len(porosities) > 1 else porosities
     paths = _paths(result)
@@ -191,8 +171,7 @@ def timestep_figures(result):
         ax.set(title=path, xlabel="eps_dev (-, linear below 0.01)", ylabel="dt (s)")
     axes[0][-1].legend(fontsize=7)
     fig.suptitle("The time step over the run (loosest and densest sample)")
-    figs["timestep_dt"] = fig
-    return figs
+    return {"timestep_dt": fig}
 
 
 def _common_grid(runs_data, key):
@@ -282,31 +261,14 @@ def preparation_structure(result):
     return {"preparation_structure": fig}
 
 
-def study_figures(result):
-    """name -> figure for the study's axis."""
-    if result.study == "rate":
-        return rate_figures(result)
-    if result.study == "replicates":
-        return replicate_bands(result)
-    if result.study == "tangential":
-        return side_by_side(result, "tangential")
-    if result.study == "timestep":
-        return timestep_figures(result)
-    if result.study == "preparation":
-        figs = side_by_side(result, "preparation")
-        figs.update(preparation_structure(result))
-        return figs
-    return {}
-
-
 def write_study_figures(result, outdir):
     """Draw and save the study's figures; [(png path, caption)]."""
     os.makedirs(outdir, exist_ok=True)
     out = []
     with plt.rc_context(STYLE):
-        for stem, fig in study_figures(result).items():
+        for stem, fig in STUDIES[result.study].figures(result).items():
             title = fig._suptitle.get_text() if fig._suptitle is not None else stem
-            _save(fig, outdir, stem)
+            save_figure(fig, outdir, stem)
             out.append((os.path.join(outdir, f"{stem}.png"), title))
     return out
 

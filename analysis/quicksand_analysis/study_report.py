@@ -14,16 +14,9 @@ from .atomic import write_text
 from .claims import DECIDING
 from .errors import AnalysisError
 from .report import render_html, render_markdown
-from .agreement import CONVERGED, converged_cells, convergence_rows, timestep_rows
+from .agreement import CONVERGED, against_first_rows, convergence_rows
+from .studies import STUDIES
 from .study import ClaimCell, RunNumbers, StudyResult, summary_rows, transition_rows
-
-AXES = {
-    "rate": "the strain rate (factors on every strain path's rates; the inertial number follows)",
-    "replicates": "independent samples of the same porosities (other gas seeds, each calibrated)",
-    "tangential": "the tangential contact law, on the same samples",
-    "preparation": "the preparation protocol, for the same target porosities",
-    "timestep": "the time step (a fraction of the Rayleigh time, or the contacts' stiffness step), same samples",
-}
 
 PAPER_TRANSITIONS = (
     "The paper: liquefaction for n >= 0.414 and temporary liquefaction for n <= 0.411 on both paths "
@@ -79,23 +72,24 @@ def _cell(c):
 # ------------------------------------------------------------------ blocks
 
 
-def _converged_column(result):
-    """The rate study's "at the converged rate" cells, as ClaimCells."""
-    return [ClaimCell(claim=claim, condition=CONVERGED, holds=holds, held=0, tested=0, value=value,
-                      value_min=value, value_max=value, summary=note)
-            for claim, holds, value, note in converged_cells(result)]
+def extra_column(result):
+    """(key, label, [ClaimCell]) of the study's extra matrix column, or None."""
+    study = STUDIES.get(result.study)
+    return study.extra_column(result) if study is not None and study.extra_column is not None else None
 
 
 def matrix_blocks(results):
-    """Claims x conditions over one or several studies (the rate study with
-    its column at the converged rate)."""
+    """Claims x conditions over one or several studies (with a study's extra
+    column, e.g. the rate study's at the converged rate)."""
     columns, cells = [], {}
     for r in results:
         columns += [(r, c) for c in r.conditions]
-        extra = _converged_column(r) if r.study == "rate" else []
+        extra = extra_column(r)
         if extra:
-            columns.append((r, {"key": CONVERGED, "label": "at the converged rate"}))
-        cells.update({(r.study, c.claim, c.condition): c for c in list(r.cells) + extra})
+            key, label, extra_cells = extra
+            columns.append((r, {"key": key, "label": label}))
+            cells.update({(r.study, c.claim, c.condition): c for c in extra_cells})
+        cells.update({(r.study, c.claim, c.condition): c for c in r.cells})
     claims = results[0].claims
     header = ["claim"] + [c["label"] if len(results) == 1 else f"{r.study}: {c['label']}" for r, c in columns]
     rows = []
@@ -181,11 +175,12 @@ def agreement_table(rows):
     return ("table", ["path", "porosity", "quantity", *names, "difference", "allowed", "agree", "by"], table)
 
 
-def timestep_blocks(result):
-    rows = timestep_rows(result)
+def against_first_blocks(result, floors_key, what):
+    """Each condition against the first listed (agreement.against_first_rows)."""
+    rows = against_first_rows(result, floors_key)
     if not rows:
-        return [("p", "The comparison needs two time steps or more.")]
-    blocks = [("p", "Each time step against the first listed, per path and porosity: the deciding "
+        return [("p", f"The comparison needs two {what} or more.")]
+    blocks = [("p", f"Each of the {what} against the first listed, per path and porosity: the deciding "
                     "quantities agree when their medians over the replicate sets differ by no more than the "
                     "sets' scatter (or the floor, where they scatter less).")]
     for other in dict.fromkeys(r["other"] for r in rows):
@@ -242,17 +237,14 @@ def transition_blocks(result):
 
 def study_blocks(result, figures):
     blocks = [("h2", f"Study: {result.study}"),
-              ("p", f"Varied: {AXES.get(result.study, result.study)}. Conditions: "
+              ("p", f"Varied: {STUDIES[result.study].axis if result.study in STUDIES else result.study}. "
+                    "Conditions: "
                     + ", ".join(c["label"] for c in result.conditions) + "; "
                     f"{len(result.runs)} runs.")]
     blocks += [("h3", "Which claims hold, under what")] + matrix_blocks([result])
     blocks += [("h3", "Runs by condition")] + summary_blocks(result)
-    if result.study == "rate":
-        blocks += [("h3", "Convergence in the rate")] + convergence_blocks(result)
-    if result.study == "timestep":
-        blocks += [("h3", "Does the time step decide the result?")] + timestep_blocks(result)
-    if result.study in ("rate", "preparation"):
-        blocks += [("h3", "Where the response changes class")] + transition_blocks(result)
+    for heading, section in STUDIES[result.study].sections if result.study in STUDIES else ():
+        blocks += [("h3", heading)] + section(result)
     blocks += [("figure", png, caption) for png, caption in figures]
     return blocks
 
@@ -265,7 +257,7 @@ def write_study_report(result, figures, md, html):
 def write_combined_report(results, figures_by_study, md, html, beyond=()):
     """All studies: the matrix over every condition first, then each study,
     then the tests beyond the paper (their report blocks)."""
-    results = sorted(results, key=lambda r: list(AXES).index(r.study) if r.study in AXES else 99)
+    results = sorted(results, key=lambda r: list(STUDIES).index(r.study) if r.study in STUDIES else 99)
     blocks = [("h1", "Which of Gong (2015)'s claims hold, and under what"),
               ("p", "Every claim of paper/claims.yaml checked under every condition of every study "
                     "(each study varies the base experiment along one axis)."),

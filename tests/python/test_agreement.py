@@ -9,7 +9,7 @@ import pytest
 import synthetic_runs as S
 import test_studies
 from quicksand_analysis.agreement import (CONVERGED, convergence_rows, converged_cells, converged_matrix_rows,
-                                          timestep_rows)
+                                          against_first_rows)
 from quicksand_analysis.study import BEYOND, SMALL_STRAIN, evaluate_study
 from test_studies import CLAIMS, C4, plan, sets  # noqa: F401  (sets: the replicate sets' fixture)
 
@@ -76,7 +76,7 @@ def test_the_time_steps_against_the_first_listed(sets):
                                               ("stiffness0.5", {"method": "stiffness"}, [sets["ok2"]]),
                                               ("stiffness0.25", {"method": "stiffness"}, [sets["late"]])]),
                             CLAIMS)
-    rows = timestep_rows(result)
+    rows = against_first_rows(result)
     assert {r["other"] for r in rows} == {"stiffness0.5", "stiffness0.25"}
     assert {r["reference"] for r in rows} == {"rayleigh0.2"}
     assert all(r["agree"] for r in rows if r["other"] == "stiffness0.5")

@@ -41,7 +41,9 @@ ENGINE_KEYS = {"material", "contact", "timestep"}
 
 def _copy_workflow(dest: Path) -> Path:
     dest.mkdir(parents=True, exist_ok=True)
-    shutil.copytree(ROOT / "workflow", dest / "workflow", ignore=shutil.ignore_patterns("__pycache__"))
+    # (The analysis package too: the workflow reads the studies' registry from it.)
+    for name in ("workflow", "analysis"):
+        shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     shutil.copytree(ROOT / "config", dest / "config")
     (dest / "paper").mkdir()
     (dest / "paper" / "claims.yaml").write_text("claims: []\n")  # stand-in for the analysis author's file
@@ -412,10 +414,9 @@ def test_end_to_end_with_stand_in_engine(tmp_path):
     dem.parent.mkdir(parents=True)
     dem.write_text(FAKE_DEM)
     dem.chmod(0o755)
-    pkg = wd / "analysis/quicksand_analysis"
-    pkg.mkdir(parents=True)
-    (pkg / "__init__.py").write_text("")
-    (pkg / "__main__.py").write_text(FAKE_ANALYSIS)
+    # The analysis CLI stood in for (the package's studies registry, which the
+    # workflow reads, stays).
+    (wd / "analysis/quicksand_analysis/__main__.py").write_text(FAKE_ANALYSIS)
 
     # the CI config, cut to two samples to keep the test fast
     ci_args = ("--configfile", "config/ci.yaml", "--config", "porosities=[0.410,0.390]")
@@ -483,10 +484,9 @@ def test_failed_order_check_leaves_no_marker(tmp_path):
     dem.parent.mkdir(parents=True)
     dem.write_text(FAKE_DEM)
     dem.chmod(0o755)
-    pkg = wd / "analysis/quicksand_analysis"
-    pkg.mkdir(parents=True)
-    (pkg / "__init__.py").write_text("")
-    (pkg / "__main__.py").write_text(FAKE_ANALYSIS)
+    # The analysis CLI stood in for (the package's studies registry, which the
+    # workflow reads, stays).
+    (wd / "analysis/quicksand_analysis/__main__.py").write_text(FAKE_ANALYSIS)
     cfg = "--config", "porosities=[0.425]", "strain_paths={UTC: [1.0e-4, -5.0e-5, -5.0e-5]}"
     env_fail = dict(os.environ, FAKE_ORDER_FAIL="1")
     proc = subprocess.run([*SNAKEMAKE, "-j1", "results/onset_order.ok", *cfg], cwd=wd, env=env_fail,

@@ -37,7 +37,7 @@ def small_config() -> dict:
         "shear": {"snapshots": {"at_eps_dev": [0.0, 0.01]}, "checkpoint": {"every_seconds": 0.05}},
         "results": "results",
         "report": {"claims": "paper/claims.yaml", "md": "results/report.md", "html": "results/report.html"},
-        "studies": {"sweep": [], "rate": {"factors": [1, 0.5], "replicates": 2}},
+        "studies": {"extra_porosities": [], "rate": {"factors": [1, 0.5], "replicates": 2}},
         "cyclic": {"porosities": []}, "drained": {"porosities": []},
     })
     return config

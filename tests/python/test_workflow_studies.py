@@ -175,3 +175,10 @@ def test_a_stopped_factor_must_say_where(wf, tmp_path):
     bad.write_text("studies: {rate: {factors: [1, {factor: 0.01}]}}\n")
     proc = snakemake(wf, "-n", "--configfile", str(bad), check=False)
     assert proc.returncode != 0 and "factors" in proc.stdout + proc.stderr
+
+
+def test_older_configs_extra_porosities_at_studies_sweep():
+    config = default_config()
+    config["studies"]["sweep"] = [0.4165]
+    config["studies"].pop("extra_porosities", None)
+    assert 0.4165 in sp.study_porosities(config, "rate")

@@ -197,7 +197,9 @@ def test_the_schema_lists_the_engines_loadings_and_their_documented_keys():
 
 def _workdir(dest: Path, dem: str | None = None) -> Path:
     dest.mkdir(parents=True, exist_ok=True)
-    shutil.copytree(ROOT / "workflow", dest / "workflow", ignore=shutil.ignore_patterns("__pycache__"))
+    # (The analysis package too: the workflow reads the studies' registry from it.)
+    for name in ("workflow", "analysis"):
+        shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     shutil.copytree(ROOT / "config", dest / "config")
     (dest / "paper").mkdir()
     (dest / "paper" / "claims.yaml").write_text("claims: []\n")
@@ -361,10 +363,7 @@ def test_another_analysis_interpreter_redoes_no_engine_job(tmp_path):
     from test_workflow import FAKE_ANALYSIS, FAKE_DEM
 
     work = _workdir(tmp_path / "w", dem=FAKE_DEM)
-    pkg = work / "analysis" / "quicksand_analysis"
-    pkg.mkdir(parents=True)
-    (pkg / "__init__.py").write_text("")
-    (pkg / "__main__.py").write_text(FAKE_ANALYSIS)
+    (work / "analysis" / "quicksand_analysis" / "__main__.py").write_text(FAKE_ANALYSIS)
     args = ("--configfile", "config/ci.yaml", "--config", "porosities=[0.410,0.390]")
     proc = snakemake(work, "-j2", *args)
     assert proc.returncode == 0, proc.stdout + proc.stderr

@@ -1,7 +1,9 @@
-# The studies (config `studies:`): each varies the base experiment along one
-# axis, and each is a target of its own:
+# The studies (config `studies:`; one module each in
+# analysis/quicksand_analysis/studies/): each varies the base experiment along
+# one axis, and each is a target of its own (the Snakefile makes them):
 #   snakemake -j2 study_rate | study_replicates | study_tangential | study_preparation
-#   snakemake -j2 studies        # all four, the cyclic and drained tests
+#                 | study_timestep | study_sweep
+#   snakemake -j2 studies        # all of them, the cyclic and drained tests
 #                                # (rules/loading_tests.smk), and results/studies/report.md
 # Their samples and runs are named like the base experiment's
 # (workflow/scripts/study_plan.py) and shared with it wherever they are the

@@ -253,12 +253,17 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      sweep:
+      extra_porosities:
         description: >
           porosities run by the rate and preparation studies beside the base
           ones, to locate where the response changes class
         type: array
         default: []
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      sweep:
+        description: >
+          (older configs: the extra porosities, read as extra_porosities)
+        type: array
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       rate:
         type: object

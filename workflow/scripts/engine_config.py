@@ -432,7 +432,10 @@ def porosity_errors(config: dict) -> list[str]:
     lists = [("porosities", config.get("porosities"))]
     for section in ("cyclic", "drained"):
         lists.append((f"{section}.porosities", (config.get(section) or {}).get("porosities")))
-    lists.append(("studies.sweep", (config.get("studies") or {}).get("sweep")))
+    studies = config.get("studies") or {}
+    lists.append(("studies.extra_porosities", studies.get("extra_porosities")))
+    if isinstance(studies.get("sweep"), list):  # (older configs' extra porosities)
+        lists.append(("studies.sweep", studies["sweep"]))
     errors = []
     for where, values in lists:
         for i, p in enumerate(values or []):

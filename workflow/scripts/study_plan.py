@@ -18,6 +18,8 @@ Runs, ``results/runs/{run}.h5``::
     UTC_n0.425_x0.01_to0.02 ... stopped at eps_dev 0.02 (a slow rate's small-strain prefix)
     UTC_n0.425_mindlin-noslip   ... with another tangential law
     UTC_n0.425_dt-stiffness0.25 ... with another time step than the runs' (shear_timestep)
+    UTC_n0.425_friction0.3 ... with another value of a key (the sweep study; a sample
+                           n0.425_youngs-modulus7e9 where the value changes the preparation)
     CTX_n0.425_csr0.1      a cyclic undrained triaxial test at CSR 0.1 (CPS: plane strain)
     DTC_n0.425             a drained triaxial compression (DTC_n0.425_p200kPa: another
                            lateral stress than the samples' mean stress)
@@ -32,10 +34,16 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
+import os
+import sys
 
 import engine_config as ec
 
-STUDIES = ("rate", "replicates", "tangential", "preparation", "timestep")
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                                "analysis"))
+from quicksand_analysis.studies import STUDIES as REGISTRY  # noqa: E402  (each study's module)
+
+STUDIES = tuple(REGISTRY)
 DEFAULT_PROTOCOL = "arrested"
 # The loadings beyond the paper's strain paths, each a config section of its own.
 CYCLIC_PATHS = {"triaxial": "CTX", "plane_strain": "CPS"}
@@ -81,12 +89,15 @@ class SampleSpec:
     porosity: float
     protocol: str = DEFAULT_PROTOCOL
     replicate: int = 1
+    change: str | None = None  # JSON of a KeyChange that changes the preparation
 
     @property
     def name(self) -> str:
         name = ec.sample_name(ec.porosity_label(self.porosity))
         if self.protocol != DEFAULT_PROTOCOL:
             name += f"_{self.protocol}"
+        if self.change is not None:
+            name += f"_{KeyChange.from_json(self.change).tag}"
         if self.replicate > 1:
             name += f"_r{self.replicate}"
         return name
@@ -102,6 +113,7 @@ class RunSpec:
     lateral_stress: float | None = None  # a drained test's, when not the samples' mean stress
     timestep: str | None = None  # JSON of the engine's timestep when not the runs' (shear_timestep)
     eps_dev_end: float | None = None  # where the run stops, when not the config's eps_dev_end
+    change: str | None = None  # JSON of a KeyChange (another value of a key of the experiment)
 
     @property
     def name(self) -> str:
@@ -116,6 +128,8 @@ class RunSpec:
             name += f"_p{factor_label(self.lateral_stress / 1e3)}kPa"
         if self.timestep is not None:
             name += f"_dt-{timestep_tag(json.loads(self.timestep))}"
+        if self.change is not None and self.sample.change is None:
+            name += f"_{KeyChange.from_json(self.change).tag}"
         if self.eps_dev_end is not None:
             name += f"_to{factor_label(self.eps_dev_end)}"
         return name
@@ -139,21 +153,33 @@ class Condition:
 # ------------------------------------------------------------- the plan
 
 
-def _study(config: dict, name: str) -> dict:
-    return (config.get("studies") or {}).get(name) or {}
+def study_settings(config: dict, name: str) -> dict:
+    settings = (config.get("studies") or {}).get(name)
+    return settings if isinstance(settings, dict) else {}  # (a list at sweep: older configs' extra porosities)
+
+
+def extra_porosities(config: dict) -> list[float]:
+    """studies.extra_porosities (a list at studies.sweep, as older configs
+    give them, is read as these)."""
+    studies = config.get("studies") or {}
+    extra = studies.get("extra_porosities")
+    if extra is None and isinstance(studies.get("sweep"), list):
+        extra = studies["sweep"]
+    return [float(p) for p in extra or []]
 
 
 def study_porosities(config: dict, name: str) -> list[float]:
-    """The base porosities, and for the rate and preparation studies the sweep
-    that locates where the response changes class."""
+    """The base porosities, and for the studies that locate where the response
+    changes class (Study.extra_porosities) the extra ones."""
     base = [float(p) for p in config["porosities"]]
-    if name in ("rate", "preparation"):
-        extra = [float(p) for p in (config.get("studies") or {}).get("sweep", [])]
-        base += [p for p in extra if all(ec.porosity_label(p) != ec.porosity_label(b) for b in base)]
+    if name in REGISTRY and REGISTRY[name].extra_porosities:
+        base += [p for p in extra_porosities(config)
+                 if all(ec.porosity_label(p) != ec.porosity_label(b) for b in base)]
     return base
 
 
-def _sets(config, porosities, replicates, make):
+def replicate_sets(config, porosities, replicates, make):
+    """replicate k -> [make(path, porosity, k)] for every strain path and porosity."""
     paths = list(config["strain_paths"])
     return {k: [make(path, p, k) for path in paths for p in porosities] for k in range(1, replicates + 1)}
 
@@ -166,7 +192,7 @@ def rate_factors(config: dict) -> list[tuple[float, float | None]]:
     config's eps_dev_end."""
     full = float(config["eps_dev_end"])
     out = []
-    for item in _study(config, "rate").get("factors", []):
+    for item in study_settings(config, "rate").get("factors", []):
         if isinstance(item, dict):
             end = item.get("eps_dev_end")
             end = None if end is None or float(end) >= full else float(end)
@@ -176,56 +202,80 @@ def rate_factors(config: dict) -> list[tuple[float, float | None]]:
     return out
 
 
+CONFIG_KEYS = ("mean_stress", "particles", "prepare", "shear", "engine")
+"""A changed key starting with one of these is a path into the workflow
+config; any other, into its engine block."""
+
+
+@dataclasses.dataclass(frozen=True)
+class KeyChange:
+    """Another value of one key of the experiment (the sweep study's axis)."""
+
+    key: str      # dotted, e.g. material.friction (engine.material.friction) or mean_stress
+    value: object
+
+    @property
+    def path(self) -> list[str]:
+        parts = self.key.split(".")
+        return parts if parts[0] in CONFIG_KEYS else ["engine", *parts]
+
+    @property
+    def shown(self) -> str:
+        return f"{self.value:g}" if isinstance(self.value, (int, float)) else json.dumps(self.value)
+
+    @property
+    def tag(self) -> str:
+        """In file names: friction0.3, youngs-modulus7e9, counts-<a short hash> for a list."""
+        last = self.path[-1].replace("_", "-")
+        if isinstance(self.value, (int, float)):
+            mantissa, exponent = f"{float(self.value):.12e}".split("e")
+            text = min(f"{self.value:g}", f"{mantissa.rstrip('0').rstrip('.')}e{int(exponent)}", key=len)
+        else:
+            text = ec.sample_seed(0, json.dumps(self.value, sort_keys=True)) % 10**6
+        return f"{last}{text}"
+
+    def to_json(self) -> str:
+        return json.dumps({"key": self.key, "value": self.value}, sort_keys=True)
+
+    @staticmethod
+    def from_json(text: str) -> "KeyChange":
+        d = json.loads(text)
+        return KeyChange(d["key"], d["value"])
+
+    def apply(self, config: dict) -> dict:
+        """A copy of the config with the key set to the value."""
+        out = copy.deepcopy(config)
+        node = out
+        for part in self.path[:-1]:
+            if not isinstance(node.get(part), dict):
+                node[part] = {}
+            node = node[part]
+        node[self.path[-1]] = copy.deepcopy(self.value)
+        return out
+
+    def is_base(self, config: dict) -> bool:
+        node = config
+        for part in self.path:
+            if not isinstance(node, dict) or part not in node:
+                return False
+            node = node[part]
+        return node == self.value
+
+    def run(self, config: dict, path: str, porosity: float, replicate: int) -> "RunSpec":
+        """The run on `path` with this value, on the base sample where the
+        value leaves the preparation as it is."""
+        sample = SampleSpec(porosity, replicate=replicate)
+        changed = SampleSpec(porosity, replicate=replicate, change=self.to_json())
+        if prepare_json(config, changed) != prepare_json(config, sample):
+            sample = changed
+        return RunSpec(path, sample, change=self.to_json())
+
+
 def conditions(config: dict, name: str) -> list[Condition]:
     """The conditions of study `name` (empty when the config has no such study)."""
-    s = _study(config, name)
-    if name == "rate":
-        porosities, k = study_porosities(config, name), int(s.get("replicates", 1))
-        out = []
-        for f, end in rate_factors(config):
-            label = f"rate x{factor_label(f)}" + (f" to eps_dev {end:g}" if end is not None else "")
-            out.append(Condition(name, f"x{factor_label(f)}", label, f,
-                                 _sets(config, porosities, k,
-                                       lambda path, p, r, f=f, end=end: RunSpec(
-                                           path, SampleSpec(p, replicate=r), f, eps_dev_end=end)),
-                                 eps_dev_end=end))
-        return out
-    if name == "replicates":
-        # Each set on its own (how far one sample set is from another), then
-        # all of them together: a claim holds when it holds in k of K sets.
-        porosities, k = study_porosities(config, name), int(s.get("count", 0))
-        sets = {r: [RunSpec(path, SampleSpec(p, replicate=r)) for path in config["strain_paths"] for p in porosities]
-                for r in range(1, k + 1)}
-        each = [Condition(name, f"r{r}", f"replicate set {r}", r, {r: sets[r]}) for r in sets]
-        return each + ([Condition(name, "all", f"all {k} replicate sets", 0, sets)] if k > 1 else [])
-    if name == "tangential":
-        porosities, k = study_porosities(config, name), int(s.get("replicates", 1))
-        default = (config.get("engine") or {}).get("contact", {}).get("tangential", "mindlin_deresiewicz")
-        return [Condition(name, law_tag(law), law, law,
-                          _sets(config, porosities, k,
-                                lambda path, p, r, law=law: RunSpec(path, SampleSpec(p, replicate=r),
-                                                                    law=None if law == default else law)))
-                for law in s.get("laws", [])]
-    if name == "preparation":
-        porosities, k = study_porosities(config, name), int(s.get("replicates", 1))
-        return [Condition(name, protocol, f"{protocol} preparation", protocol,
-                          _sets(config, porosities, k,
-                                lambda path, p, r, protocol=protocol: RunSpec(
-                                    path, SampleSpec(p, protocol=protocol, replicate=r))))
-                for protocol in s.get("protocols", [])]
-    if name == "timestep":
-        porosities, k = study_porosities(config, name), int(s.get("replicates", 1))
-        default = runs_timestep(config)
-        out = []
-        for ts in s.get("methods", []):
-            ts = dict(ts)
-            spec = None if ts == default else json.dumps(ts, sort_keys=True)
-            out.append(Condition(name, timestep_tag(ts), f"time step {timestep_tag(ts)}", ts,
-                                 _sets(config, porosities, k,
-                                       lambda path, p, r, spec=spec: RunSpec(path, SampleSpec(p, replicate=r),
-                                                                             timestep=spec))))
-        return out
-    raise ec.ConfigError(f"unknown study {name!r}; the studies are {', '.join(STUDIES)}")
+    if name not in REGISTRY:
+        raise ec.ConfigError(f"unknown study {name!r}; the studies are {', '.join(STUDIES)}")
+    return REGISTRY[name].conditions(config, sys.modules[__name__])
 
 
 def base_runs(config: dict) -> list[RunSpec]:
@@ -273,7 +323,10 @@ def all_samples(config: dict, studies=STUDIES) -> dict[str, SampleSpec]:
 
 
 def prepare_json(config: dict, sample: SampleSpec) -> dict:
-    """The base prepare JSON, with a replicate's own seed and the sample's protocol."""
+    """The base prepare JSON, with a replicate's own seed, the sample's protocol
+    and its changed key."""
+    if sample.change is not None:
+        config = KeyChange.from_json(sample.change).apply(config)
     doc = ec.prepare_json(config, sample.porosity)
     if sample.replicate > 1:
         doc["seed"] = ec.sample_seed(config["seed"], f"{ec.porosity_label(sample.porosity)}:r{sample.replicate}")
@@ -301,6 +354,8 @@ def loading_json(config: dict, run: RunSpec) -> dict:
 def run_json(config: dict, run: RunSpec) -> dict:
     """The base run JSON of the run's path, with the study's changes, and the
     run's identity in meta (the analysis reads it)."""
+    if run.change is not None:
+        config = KeyChange.from_json(run.change).apply(config)
     if run.path in LOADING_PATHS:
         doc = ec.loading_run_json(config, run.path, run.sample.porosity, loading_json(config, run))
         doc["meta"].update({"csr": run.csr} if run.csr is not None else {"lateral_stress": doc["control"]["lateral_stress"]})
@@ -356,7 +411,7 @@ def plan_json(config: dict, name: str, runs_dir: str) -> dict:
     make the order claims a test of noise)."""
     return {
         "study": name,
-        "settings": copy.deepcopy(_study(config, name)),
+        "settings": copy.deepcopy(study_settings(config, name)),
         "claim_porosities": [float(p) for p in config["porosities"]],
         "conditions": [
             {"key": c.key, "label": c.label, "value": c.value, "eps_dev_end": c.eps_dev_end,
