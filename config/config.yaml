@@ -124,6 +124,19 @@ studies:
       - {method: stiffness}
       - {method: stiffness, stiffness: {safety: 0.25}}
     replicates: 3              # the replicates' scatter is what two time steps must agree within
+  # Other values of keys of the experiment, one key at a time, against the base
+  # values: a dotted path into the engine block, or into this file when it starts
+  # with mean_stress, particles, prepare, shear or engine. A value that changes
+  # the preparation (the engine's material does) gets samples of its own,
+  # calibrated to the same porosities.
+  sweep:
+    keys:
+      # A softer particle (Keishing & Hanley 2020: a lower shear modulus cures
+      # over-predicted stresses of dense constant-volume samples).
+      - {key: material.youngs_modulus, values: [7.0e+9]}
+      # The interparticle friction during shear.
+      - {key: material.friction, values: [0.3]}
+    replicates: 1
 
 # Beyond the paper: cyclic undrained tests (snakemake -j2 cyclic), every CSR on
 # each replicate sample of each porosity (replicate 1 is the base sample, 2 and

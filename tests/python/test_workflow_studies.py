@@ -46,6 +46,8 @@ def wf(tmp_path_factory):
     ("cyclic", 6 * 3 * 2, 2 * 3),
     # 3 replicates x 2 porosities, and the base UTC and UPS runs of those two
     ("drained", 3 * 2 + 2 * PATHS, 2 * 3),
+    # the base runs and 2 values x 12 runs; the base samples and 2 x 6 of the values' own
+    ("study_sweep", 3 * BASE * PATHS, 3 * BASE),
 ])
 def test_each_target_has_the_jobs_of_its_config(wf, target, shear, prepare):
     counts = dry_counts(wf, "--", target)
@@ -57,10 +59,11 @@ def test_studies_share_the_base_experiments_jobs(wf):
     # Rate: 324; the replicate study's sets 2 and 3 are the rate study's factor-1
     # sets; tangential adds the other law's 12; preparation the converged 18;
     # the time steps other than the runs' 2 x 36; the cyclic tests 36; the
-    # drained 6 (their undrained runs are base runs).
+    # drained 6 (their undrained runs are base runs); the sweep's two values 2 x 12,
+    # each on samples of its own (the engine's material enters the preparation).
     together = dry_counts(wf, "--", "all", "studies")
-    assert together["shear"] == 324 + 12 + 18 + 72 + 36 + 6
-    assert together["prepare"] == (BASE + SWEEP) * 3 + (BASE + SWEEP)
+    assert together["shear"] == 324 + 12 + 18 + 72 + 36 + 6 + 24
+    assert together["prepare"] == (BASE + SWEEP) * 3 + (BASE + SWEEP) + 2 * BASE
     out = snakemake(wf, "-n", "study_rate").stdout
     assert "results/runs/UTC_n0.425.h5" in out and "UTC_n0.425_x1" not in out
     assert "results/runs/UTC_n0.4165_r3_x0.1.h5" in out
@@ -177,8 +180,37 @@ def test_a_stopped_factor_must_say_where(wf, tmp_path):
     assert proc.returncode != 0 and "factors" in proc.stdout + proc.stderr
 
 
+def test_the_sweep_study_changes_one_key_at_a_time():
+    config = default_config()
+    config["studies"]["sweep"] = {"keys": [{"key": "material.youngs_modulus", "values": [7e9, 7e10]},
+                                           {"key": "mean_stress", "values": [2e5]},
+                                           {"key": "shear.measure", "values": [["fabric", "coordination"]]}]}
+    conds = sp.conditions(config, "sweep")
+    # The base first; a value equal to the config's (7e10) is the base, not a condition.
+    assert [c.key for c in conds][:3] == ["base", "youngs-modulus7e9", "mean-stress2e5"]
+    assert len(conds) == 4 and conds[0].value is None
+    base_run, soft_run = conds[0].sets[1][0], conds[1].sets[1][0]
+    assert base_run.name == "UTC_n0.425" and soft_run.name == "UTC_n0.425_youngs-modulus7e9"
+    assert soft_run.sample.name == "n0.425_youngs-modulus7e9"
+    # The value reaches the engine's JSONs, of the sample and of the run; nothing else changes.
+    prep, base_prep = sp.prepare_json(config, soft_run.sample), sp.prepare_json(config, base_run.sample)
+    assert prep["material"]["youngs_modulus"] == 7e9 and base_prep["material"]["youngs_modulus"] == 7e10
+    assert {k: v for k, v in prep.items() if k != "material"} == \
+        {k: v for k, v in base_prep.items() if k != "material"}
+    assert sp.run_json(config, soft_run)["material"]["youngs_modulus"] == 7e9
+    # A key outside the engine block: a path into the config.
+    stress_run = conds[2].sets[1][0]
+    assert sp.prepare_json(config, stress_run.sample)["mean_stress"] == 2e5
+    # A key only the shear runs read: the base samples, a run of its own.
+    measured = conds[3].sets[1][0]
+    assert measured.sample == base_run.sample and measured.name.startswith("UTC_n0.425_measure")
+    assert sp.run_json(config, measured)["measure"] == ["fabric", "coordination"]
+    # The study's config is left as it was.
+    assert config["engine"]["material"]["youngs_modulus"] == 7e10
+
+
 def test_older_configs_extra_porosities_at_studies_sweep():
     config = default_config()
     config["studies"]["sweep"] = [0.4165]
     config["studies"].pop("extra_porosities", None)
-    assert 0.4165 in sp.study_porosities(config, "rate")
+    assert 0.4165 in sp.study_porosities(config, "rate") and sp.conditions(config, "sweep") == []

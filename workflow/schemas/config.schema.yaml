@@ -262,9 +262,38 @@ properties:
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       sweep:
         description: >
-          (older configs: the extra porosities, read as extra_porosities)
-        type: array
-        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          the sweep study: the claims at other values of keys of the experiment,
+          one key at a time, against the base values. A key is a dotted path into
+          the engine block (material.friction) or, starting with mean_stress,
+          particles, prepare, shear or engine, into the config. (A list here is
+          read as extra_porosities, as older configs give them.)
+        default: {}
+        oneOf:
+          - type: array
+            items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          - type: object
+            additionalProperties: false
+            properties:
+              keys:
+                description: "the keys and their other values, e.g. [{key: material.friction, values: [0.3]}]"
+                type: array
+                default: []
+                items:
+                  type: object
+                  required: [key, values]
+                  additionalProperties: false
+                  properties:
+                    key: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\.[A-Za-z_][A-Za-z0-9_]*)*$"}
+                    values: {type: array, minItems: 1}
+              replicates:
+                description: replicate sets per value (the base samples are set 1)
+                type: integer
+                minimum: 1
+                default: 1
+              agreement:
+                description: floors of the comparison with the base values (as the rate study's convergence)
+                type: object
+                default: {}
       rate:
         type: object
         additionalProperties: false

@@ -40,10 +40,10 @@ class Study:
 
 
 def _registry():
-    from . import preparation, rate, replicates, tangential, timestep
+    from . import preparation, rate, replicates, sweep, tangential, timestep
 
     return {s.name: s for s in (rate.STUDY, replicates.STUDY, tangential.STUDY, preparation.STUDY,
-                                timestep.STUDY)}
+                                timestep.STUDY, sweep.STUDY)}
 
 
 STUDIES = _registry()
