@@ -74,7 +74,7 @@ studies:
     methods: [{rayleigh_fraction: 0.2}, {method: stiffness}]
     replicates: 2
   sweep:
-    keys: [{key: material.friction, values: [0.3]}, {key: material.youngs_modulus, values: [7.0e+9]}]
+    keys: [{key: shear.material.friction, values: [0.3]}, {key: material.youngs_modulus, values: [7.0e+9]}]
 
 # The tests beyond the paper, small: two CSRs on the loosest and the densest
 # sample for a few cycles, and a short drained run of each.

@@ -134,8 +134,10 @@ studies:
       # A softer particle (Keishing & Hanley 2020: a lower shear modulus cures
       # over-predicted stresses of dense constant-volume samples).
       - {key: material.youngs_modulus, values: [7.0e+9]}
-      # The interparticle friction during shear.
-      - {key: material.friction, values: [0.3]}
+      # The interparticle friction during shear, on the same samples (the run
+      # JSONs' shear block; material.friction would prepare samples with it,
+      # and the loosest porosities need a compaction friction above 0.3).
+      - {key: shear.material.friction, values: [0.3]}
     replicates: 1
 
 # Beyond the paper: cyclic undrained tests (snakemake -j2 cyclic), every CSR on

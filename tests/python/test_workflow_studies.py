@@ -46,8 +46,9 @@ def wf(tmp_path_factory):
     ("cyclic", 6 * 3 * 2, 2 * 3),
     # 3 replicates x 2 porosities, and the base UTC and UPS runs of those two
     ("drained", 3 * 2 + 2 * PATHS, 2 * 3),
-    # the base runs and 2 values x 12 runs; the base samples and 2 x 6 of the values' own
-    ("study_sweep", 3 * BASE * PATHS, 3 * BASE),
+    # the base runs and 2 values x 12 runs; the base samples and the softer ones' 6
+    # (the shear friction runs on the base samples)
+    ("study_sweep", 3 * BASE * PATHS, 2 * BASE),
 ])
 def test_each_target_has_the_jobs_of_its_config(wf, target, shear, prepare):
     counts = dry_counts(wf, "--", target)
@@ -60,10 +61,10 @@ def test_studies_share_the_base_experiments_jobs(wf):
     # sets; tangential adds the other law's 12; preparation the converged 18;
     # the time steps other than the runs' 2 x 36; the cyclic tests 36; the
     # drained 6 (their undrained runs are base runs); the sweep's two values 2 x 12,
-    # each on samples of its own (the engine's material enters the preparation).
+    # the softer one on samples of its own (the engine's material enters the preparation).
     together = dry_counts(wf, "--", "all", "studies")
     assert together["shear"] == 324 + 12 + 18 + 72 + 36 + 6 + 24
-    assert together["prepare"] == (BASE + SWEEP) * 3 + (BASE + SWEEP) + 2 * BASE
+    assert together["prepare"] == (BASE + SWEEP) * 3 + (BASE + SWEEP) + BASE
     out = snakemake(wf, "-n", "study_rate").stdout
     assert "results/runs/UTC_n0.425.h5" in out and "UTC_n0.425_x1" not in out
     assert "results/runs/UTC_n0.4165_r3_x0.1.h5" in out
@@ -214,3 +215,16 @@ def test_older_configs_extra_porosities_at_studies_sweep():
     config["studies"]["sweep"] = [0.4165]
     config["studies"].pop("extra_porosities", None)
     assert 0.4165 in sp.study_porosities(config, "rate") and sp.conditions(config, "sweep") == []
+
+
+def test_a_swept_value_whose_samples_cannot_be_prepared_is_refused_by_the_dry_run(wf, tmp_path):
+    # Compaction friction up to the material's: 0.425 is out of reach at 0.3.
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("studies: {sweep: {keys: [{key: material.friction, values: [0.3]}]}}\n")
+    proc = snakemake(wf, "-n", "--configfile", str(bad), check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "studies.sweep: with material.friction = 0.3" in out and "0.425" in out
+    # The shear friction alone runs on the base samples: nothing to refuse.
+    good = tmp_path / "good.yaml"
+    good.write_text("studies: {sweep: {keys: [{key: shear.material.friction, values: [0.3]}]}}\n")
+    assert snakemake(wf, "-n", "--configfile", str(good), check=False).returncode == 0

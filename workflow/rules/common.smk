@@ -42,6 +42,10 @@ POROSITY = ec.porosity_map(config["porosities"])  # label -> float, config order
 PATHS = list(config["strain_paths"])  # strain path names, config order
 # Every sample and run of the base experiment and of the studies.
 STUDIES = [name for name in sp.STUDIES if sp.conditions(config, name)]
+_CHANGE_ERRORS = sp.key_change_errors(config, STUDIES)
+if _CHANGE_ERRORS:
+    raise WorkflowError("invalid workflow configuration: " + _CHANGE_ERRORS[0]
+                        + (f" (and {len(_CHANGE_ERRORS) - 1} more)" if len(_CHANGE_ERRORS) > 1 else ""))
 SAMPLE_SPECS = sp.all_samples(config, STUDIES)
 RUN_SPECS = sp.all_runs(config, STUDIES)
 

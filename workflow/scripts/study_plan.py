@@ -271,6 +271,23 @@ class KeyChange:
         return RunSpec(path, sample, change=self.to_json())
 
 
+def key_change_errors(config: dict, studies=STUDIES) -> list[str]:
+    """What the dry run refuses in a changed key's config (the porosities its
+    preparation cannot reach), one line each naming the study and the value."""
+    errors = []
+    for name in studies:
+        samples = {}
+        for r in (r for c in conditions(config, name) for r in c.runs() if r.sample.change):
+            samples.setdefault(r.sample.change, {})[r.sample.porosity] = None
+        for text, porosities in sorted(samples.items()):
+            change = KeyChange.from_json(text)
+            # (Only the porosities this value prepares samples at.)
+            changed = {**change.apply(config), "porosities": list(porosities), "cyclic": {}, "drained": {},
+                       "studies": {}}
+            errors += [f"studies.{name}: with {change.key} = {change.shown}, {e}" for e in ec.porosity_errors(changed)]
+    return errors
+
+
 def conditions(config: dict, name: str) -> list[Condition]:
     """The conditions of study `name` (empty when the config has no such study)."""
     if name not in REGISTRY:

@@ -9,7 +9,8 @@ first part is one of the config's own keys (``mean_stress``, ``particles``,
 ``material.youngs_modulus`` is ``engine.material.youngs_modulus``). A value
 that changes the preparation (the engine's material does) gets samples of
 its own, calibrated to the same porosities from the same gas seeds; one
-that changes only the shear runs the base samples."""
+that changes only the shear runs (a key under ``shear``, merged into the run
+JSONs alone, e.g. ``shear.material.friction``) the base samples."""
 
 from . import Study
 
