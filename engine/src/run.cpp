@@ -164,20 +164,9 @@ int run_command(const RunOptions& opt) {
     sample_id = SampleIdentity{opt.sample_path, state_digest(*sample)};
   }
   std::optional<ResumedRun> resumed;
-  if (!opt.restart && (opt.resume || opt.resume_if_matching) && std::filesystem::exists(checkpoint)) {
-    try {
-      require_walk_ends(checkpoint, walk_time_limit(checkpoint));
-      resumed = read_checkpoint(checkpoint, cfg, sample_id);
-      if (!resumed->note.empty())
-        std::fprintf(stderr, "dem run: checkpoint %s: %s\n", checkpoint.c_str(), resumed->note.c_str());
-    } catch (const CheckpointRefused& e) {
-      if (opt.resume || !sample)
-        throw Error("resume: checkpoint " + checkpoint + " cannot be resumed: " + e.what() +
-                    "; delete it, or use --restart to start the run over from the sample");
-      std::fprintf(stderr, "dem run: checkpoint %s cannot be resumed: %s; starting from the sample\n",
-                   checkpoint.c_str(), e.what());
-    }
-  }
+  if (!opt.restart && (opt.resume || opt.resume_if_matching))
+    resumed = resume_from_checkpoint(checkpoint, cfg, sample_id,
+                                     opt.resume ? RefusedCheckpoint::fail : RefusedCheckpoint::start_from_sample);
   const bool resuming = resumed.has_value();
   System sys;
   Series series;

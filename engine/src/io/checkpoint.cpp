@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
@@ -244,6 +245,25 @@ ResumedRun read_checkpoint(const std::string& path, const RunConfig& cfg, const 
     refuse(Kind::unusable, msg);
   }
   return r;
+}
+
+std::optional<ResumedRun> resume_from_checkpoint(const std::string& path, const RunConfig& cfg,
+                                                 const std::optional<SampleIdentity>& sample,
+                                                 RefusedCheckpoint on_refused) {
+  if (!std::filesystem::exists(path)) return std::nullopt;
+  try {
+    require_walk_ends(path, walk_time_limit(path));
+    ResumedRun resumed = read_checkpoint(path, cfg, sample);
+    if (!resumed.note.empty()) std::fprintf(stderr, "dem run: checkpoint %s: %s\n", path.c_str(), resumed.note.c_str());
+    return resumed;
+  } catch (const CheckpointRefused& e) {
+    if (on_refused == RefusedCheckpoint::fail || !sample)
+      throw Error("resume: checkpoint " + path + " cannot be resumed: " + e.what() +
+                  "; delete it, or use --restart to start the run over from the sample");
+    std::fprintf(stderr, "dem run: checkpoint %s cannot be resumed: %s; starting from the sample\n", path.c_str(),
+                 e.what());
+    return std::nullopt;
+  }
 }
 
 }  // namespace qs

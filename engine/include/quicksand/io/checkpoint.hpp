@@ -125,4 +125,18 @@ struct SampleIdentity {
 ResumedRun read_checkpoint(const std::string& path, const RunConfig& config, const std::optional<SampleIdentity>& sample,
                            const CheckpointReadOptions& options = {});
 
+// What a run does with a checkpoint it is not given to resume.
+enum class RefusedCheckpoint {
+  fail,                    // --resume: an error saying how to go on
+  start_from_sample,       // --resume-if-matching: say why on stderr and start over (when there is a sample)
+};
+
+// The run's checkpoint at `path` to continue from, or none when there is no
+// file: first walked (require_walk_ends), then read (read_checkpoint), its
+// note on stderr. A refused one throws Error, or with `start_from_sample`
+// and a sample gives none after saying why on stderr.
+std::optional<ResumedRun> resume_from_checkpoint(const std::string& path, const RunConfig& config,
+                                                 const std::optional<SampleIdentity>& sample,
+                                                 RefusedCheckpoint on_refused);
+
 }  // namespace qs
