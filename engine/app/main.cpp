@@ -9,6 +9,7 @@
 #include "quicksand/models.hpp"
 #include "quicksand/prepare.hpp"
 #include "quicksand/run.hpp"
+#include "quicksand/stop_signals.hpp"
 #include "quicksand/types.hpp"
 #include "quicksand/version.hpp"
 

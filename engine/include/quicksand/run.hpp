@@ -1,6 +1,7 @@
 // `dem run`: one loading of a sample (control, stop criteria, output
 // schedule), with checkpoints and an exact resume.
 #pragma once
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
@@ -20,6 +21,10 @@ struct RunTimes {
   StepPhases phases;  // of the steps
 };
 
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 struct RunOptions {
   std::string config_path, sample_path, output_path;
   std::optional<int> threads;
@@ -31,10 +36,5 @@ struct RunOptions {
 };
 
 int run_command(const RunOptions& options);
-
-// SIGINT, SIGTERM and SIGHUP: once the run steps, it writes a checkpoint
-// and stops (exit 128 + the signal); before, it ends at once.
-void install_stop_signals();
-bool stop_requested();
 
 }  // namespace qs
