@@ -173,34 +173,19 @@ def _loading_plan(file, test):
 def cmd_loading_test(args):
     import dataclasses
 
-    from .io import read_run
-    from .loading_report import KINDS, save_loading_result, write_loading_report
+    from .loading_report import save_loading_result, write_loading_report
+    from .loading_tests import LOADING_TESTS
 
-    test = args.command
-    plan = _loading_plan(args.plan, test)
+    test = LOADING_TESTS[args.command]
+    plan = _loading_plan(args.plan, test.name)
     settings = plan.get("settings") or {}
     out = args.outdir
     os.makedirs(out, exist_ok=True)
-    figures_dir = os.path.join(out, "figures")
-    if test == "cyclic":
-        from .cyclic import analyze_cyclic, summary_rows
-        from .cyclic_figures import write_cyclic_figures
-
-        results = [analyze_cyclic(read_run(f)) for f in plan["runs"]]
-        _write_csv(os.path.join(out, "summary.csv"), summary_rows(results))
-        liquefaction = settings.get("liquefaction") or {}
-        figures = write_cyclic_figures(results, float(liquefaction.get("double_amplitude", 0.05)),
-                                       float(liquefaction.get("p_ratio", 0.05)), figures_dir)
-    else:
-        from .drained import analyze_drained
-        from .drained_figures import write_drained_figures
-
-        results = [analyze_drained(read_run(f)) for f in plan["runs"]]
-        figures = write_drained_figures(results, plan.get("undrained", []), figures_dir)
+    results, figures = test.analyze(plan, settings, out, _write_csv)
     _write_csv(os.path.join(out, "runs.csv"), [dataclasses.asdict(r) for r in results])
-    save_loading_result(test, settings, results, figures, os.path.join(out, "result.json"))
-    blocks = KINDS[test][1](results, settings, figures)
-    write_loading_report(test, blocks, os.path.join(out, "report.md"), os.path.join(out, "report.html"))
+    save_loading_result(test.name, settings, results, figures, os.path.join(out, "result.json"))
+    write_loading_report(test.name, test.blocks(results, settings, figures), os.path.join(out, "report.md"),
+                         os.path.join(out, "report.html"))
     return 0
 
 
@@ -313,10 +298,10 @@ def build_parser():
     p.add_argument("--html", required=True, metavar="report.html")
     p.set_defaults(func=cmd_studies_report)
 
-    for test, what in (("cyclic", "cyclic undrained runs: N_L by criterion, CSR-N_L figures, report"),
-                       ("drained", "drained triaxial runs: peak and end values, figure, report")):
-        p = sub.add_parser(test, help=what)
-        p.add_argument("plan", metavar="PLAN.json", help="the workflow's plan: {study, settings, runs[, undrained]}")
+    from .loading_tests import LOADING_TESTS
+    for test in LOADING_TESTS.values():
+        p = sub.add_parser(test.name, help=test.target)
+        p.add_argument("plan", metavar="PLAN.json", help="the workflow's plan: {study, settings, runs, ...}")
         p.add_argument("--outdir", required=True, metavar="DIR")
         p.set_defaults(func=cmd_loading_test)
 

@@ -22,8 +22,7 @@ import os
 import numpy as np
 
 from .atomic import write_text
-from .cyclic import CRITERIA, SAME_CYCLE, CyclicRun, summary_rows
-from .drained import DrainedRun
+from .cyclic import CRITERIA, SAME_CYCLE, summary_rows
 from .errors import AnalysisError
 from .report import render_html, render_markdown
 
@@ -171,9 +170,6 @@ def drained_blocks(results, settings, figures):
 
 # ------------------------------------------------------------- persistence
 
-KINDS = {"cyclic": (CyclicRun, cyclic_blocks), "drained": (DrainedRun, drained_blocks)}
-
-
 def save_loading_result(test, settings, results, figures, file):
     doc = {"test": test, "settings": settings, "runs": [dataclasses.asdict(r) for r in results],
            "figures": [[os.path.basename(p), c] for p, c in figures]}
@@ -187,14 +183,17 @@ def load_loading_result(file):
             d = json.load(fh)
     except FileNotFoundError:
         raise AnalysisError(f"{file}: no such file (run the test first)") from None
-    cls, blocks = KINDS[d["test"]]
+    from .loading_tests import LOADING_TESTS
+
+    test = LOADING_TESTS[d["test"]]
     fig_dir = os.path.join(os.path.dirname(file), "figures")
     figures = [(os.path.join(fig_dir, name), caption) for name, caption in d["figures"]]
-    return d["test"], blocks([cls(**r) for r in d["runs"]], d["settings"], figures)
+    return d["test"], test.blocks([test.result_type(**r) for r in d["runs"]], d["settings"], figures)
 
 
 def write_loading_report(test, blocks, md, html):
-    title = {"cyclic": "quicksand: cyclic undrained tests", "drained": "quicksand: drained triaxial tests"}[test]
-    blocks = [("h1", title)] + blocks
+    from .loading_tests import LOADING_TESTS
+
+    blocks = [("h1", LOADING_TESTS[test].title)] + blocks
     write_text(md, render_markdown(blocks, os.path.dirname(os.path.abspath(md))))
     write_text(html, render_html(blocks))

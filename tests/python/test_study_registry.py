@@ -64,3 +64,20 @@ def test_a_check_without_a_deciding_number_is_refused():
         claims.check(deciding="  ")
     with pytest.raises(TypeError):
         claims.check()(lambda analyses: None)  # (the keyword is required)
+
+
+def test_every_loading_test_has_its_schema_entry_target_and_cli(wf):  # noqa: F811
+    from quicksand_analysis.__main__ import build_parser
+    from quicksand_analysis.loading_tests import LOADING_TESTS
+
+    with open(SCHEMA, encoding="utf-8") as fh:
+        sections = yaml.safe_load(fh)["properties"]
+    listed = snakemake(wf, "-l").stdout.split()
+    commands = build_parser()._subparsers._group_actions[0].choices
+    codes = [code for t in LOADING_TESTS.values() for code in t.paths]
+    assert len(codes) == len(set(codes)), "two loading tests share a run-name code"
+    for name, test in LOADING_TESTS.items():
+        assert name in sections, f"loading test {name}: no {name}: section in the schema"
+        assert name in listed, f"loading test {name}: no workflow target"
+        assert name in commands, f"loading test {name}: no CLI subcommand"
+        assert test.title and test.target

@@ -84,12 +84,12 @@ def test_reserved_loading_names_are_not_strain_paths(wf, tmp_path):
     extra.write_text("strain_paths: {CTX: [1.0e-4, -5.0e-5, -5.0e-5]}\n")
     proc = snakemake(wf, "-n", "--configfile", str(extra), check=False)
     assert proc.returncode != 0
-    assert "strain_paths.CTX: 'CTX' names the cyclic and drained tests' runs" in proc.stdout + proc.stderr
+    assert "strain_paths.CTX: 'CTX' names the cyclic tests' runs" in proc.stdout + proc.stderr
 
 
 def test_cyclic_and_drained_run_jsons():
     config = default_config()
-    cyc = sp.cyclic_runs(config)
+    cyc = sp.loading_runs(config, "cyclic")
     assert [r.name for r in cyc][:2] == ["CTX_n0.425_csr0.04", "CTX_n0.425_csr0.06"]
     assert "CTX_n0.405_r3_csr0.3" in {r.name for r in cyc}
     doc = sp.run_json(config, cyc[0])
@@ -98,12 +98,12 @@ def test_cyclic_and_drained_run_jsons():
                                                                  "end": "all"}}
     assert doc["stop"] == {} and doc["output"] == {"every_steps": 50} and "snapshots" not in doc
     assert doc["meta"]["csr"] == 0.04 and doc["meta"]["path"] == "CTX" and doc["meta"]["replicate"] == 1
-    dr = sp.drained_runs(config)
+    dr = sp.loading_runs(config, "drained")
     assert [r.name for r in dr][:2] == ["DTC_n0.425", "DTC_n0.425_r2"]
     d = sp.run_json(config, dr[0])
     assert d["control"] == {"type": "drained", "lateral_stress": 1e5, "axial_rate": 1e-4, "axial_strain": 0.2}
     config["drained"]["lateral_stress"] = 2e5
-    assert sp.drained_runs(config)[0].name == "DTC_n0.425_p200kPa"
+    assert sp.loading_runs(config, "drained")[0].name == "DTC_n0.425_p200kPa"
 
 
 @pytest.mark.skipif(not DEM.exists(), reason="engine not built (tools/build.sh)")
@@ -113,7 +113,7 @@ def test_the_engine_runs_the_workflows_cyclic_and_drained_jsons(tmp_path):
     config["cyclic"].update({"csr": [0.02], "max_cycles": 2, "rate": 1e-4, "every_steps": 5})
     config["drained"]["axial_strain"] = 0.002
     config["shear"]["measure"] = ["fabric"]
-    for run in (sp.cyclic_runs(config)[0], sp.drained_runs(config)[0]):
+    for run in (sp.loading_runs(config, "cyclic")[0], sp.loading_runs(config, "drained")[0]):
         cfg = tmp_path / f"{run.name}.json"
         cfg.write_text(json.dumps(sp.run_json(config, run)))
         out = tmp_path / f"{run.name}.h5"

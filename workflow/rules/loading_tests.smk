@@ -5,7 +5,7 @@
 # use the base samples (and the replicate study's); outputs go to
 # results/studies/cyclic/ and results/studies/drained/.
 
-LOADING_TESTS = [name for name, runs in sp.LOADING_RUNS.items() if runs(config)]
+LOADING_TESTS = [name for name in sp.LOADING_TESTS if sp.loading_runs(config, name)]
 
 
 wildcard_constraints:

@@ -462,11 +462,14 @@ def semantic_errors(config: dict, models: dict | None = None, schema: dict | Non
         names, source = list(loadings), "the workflow schema's list"
     for name, value in (config.get("strain_paths") or {}).items():
         errors += strain_path_errors(name, value, loadings, names, source, config)
+    from study_plan import LOADING_PATHS  # (the loading tests' run-name codes; it imports this module)
+
     for name in config.get("strain_paths", {}) or {}:
         if name == "prepare":
             errors.append("strain_paths.prepare: 'prepare' is reserved (it names the prepare configs); rename the path")
-        if name in ("CTX", "CPS", "DTC"):
-            errors.append(f"strain_paths.{name}: '{name}' names the cyclic and drained tests' runs; rename the path")
+        if name in LOADING_PATHS:
+            errors.append(f"strain_paths.{name}: '{name}' names the {LOADING_PATHS[name].name} tests' runs; "
+                          "rename the path")
     particles = config.get("particles") or {}
     d, c = particles.get("diameters", []), particles.get("counts", [])
     if isinstance(d, list) and isinstance(c, list) and len(d) != len(c):

@@ -41,14 +41,14 @@ import engine_config as ec
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
                                 "analysis"))
+from quicksand_analysis.loading_tests import LOADING_TESTS  # noqa: E402  (each loading test's module)
 from quicksand_analysis.studies import STUDIES as REGISTRY  # noqa: E402  (each study's module)
 
 STUDIES = tuple(REGISTRY)
 DEFAULT_PROTOCOL = "arrested"
-# The loadings beyond the paper's strain paths, each a config section of its own.
-CYCLIC_PATHS = {"triaxial": "CTX", "plane_strain": "CPS"}
-DRAINED_PATH = "DTC"
-LOADING_PATHS = (*CYCLIC_PATHS.values(), DRAINED_PATH)
+# The loadings beyond the paper's strain paths (each a config section of its
+# own), by the run-name code of their paths.
+LOADING_PATHS = {code: test for test in LOADING_TESTS.values() for code in test.paths}
 
 
 # ------------------------------------------------------------------ names
@@ -299,25 +299,9 @@ def base_runs(config: dict) -> list[RunSpec]:
     return [RunSpec(path, SampleSpec(float(p))) for path in config["strain_paths"] for p in config["porosities"]]
 
 
-def cyclic_runs(config: dict) -> list[RunSpec]:
-    """Every CSR on every replicate of every porosity of config `cyclic`."""
-    c = config.get("cyclic") or {}
-    path = CYCLIC_PATHS[c.get("path", "triaxial")]
-    return [RunSpec(path, SampleSpec(float(p), replicate=k), csr=float(csr))
-            for p in c.get("porosities", []) for k in range(1, int(c.get("replicates", 1)) + 1)
-            for csr in c.get("csr", [])]
-
-
-def drained_runs(config: dict) -> list[RunSpec]:
-    """Every replicate of every porosity of config `drained`."""
-    d = config.get("drained") or {}
-    lateral = d.get("lateral_stress")
-    lateral = None if lateral is None or float(lateral) == float(config["mean_stress"]) else float(lateral)
-    return [RunSpec(DRAINED_PATH, SampleSpec(float(p), replicate=k), lateral_stress=lateral)
-            for p in d.get("porosities", []) for k in range(1, int(d.get("replicates", 1)) + 1)]
-
-
-LOADING_RUNS = {"cyclic": cyclic_runs, "drained": drained_runs}
+def loading_runs(config: dict, name: str) -> list[RunSpec]:
+    """The runs of loading test `name` (empty when its config section lists none)."""
+    return LOADING_TESTS[name].runs(config, sys.modules[__name__])
 
 
 def all_runs(config: dict, studies=STUDIES) -> dict[str, RunSpec]:
@@ -327,8 +311,8 @@ def all_runs(config: dict, studies=STUDIES) -> dict[str, RunSpec]:
     for name in studies:
         for c in conditions(config, name):
             out.update({r.name: r for r in c.runs()})
-    for runs in LOADING_RUNS.values():
-        out.update({r.name: r for r in runs(config)})
+    for name in LOADING_TESTS:
+        out.update({r.name: r for r in loading_runs(config, name)})
     return out
 
 
@@ -352,30 +336,15 @@ def prepare_json(config: dict, sample: SampleSpec) -> dict:
     return doc
 
 
-def loading_json(config: dict, run: RunSpec) -> dict:
-    """The engine's control, stop and output of a cyclic or drained run."""
-    if run.path in CYCLIC_PATHS.values():
-        c = config.get("cyclic") or {}
-        liquefaction = {"double_amplitude": 0.05, "p_ratio": 0.05, **(c.get("liquefaction") or {})}
-        path = next(k for k, v in CYCLIC_PATHS.items() if v == run.path)
-        control = {"type": "cyclic_undrained", "csr": run.csr, "rate": float(c.get("rate", 1e-5)), "path": path,
-                   "max_cycles": int(c.get("max_cycles", 30)), "liquefaction": {**liquefaction, "end": "all"}}
-        return {"control": control, "stop": {}, "output": {"every_steps": int(c.get("every_steps", 50))}}
-    d = config.get("drained") or {}
-    lateral = run.lateral_stress if run.lateral_stress is not None else float(config["mean_stress"])
-    control = {"type": "drained", "lateral_stress": lateral, "axial_rate": float(d.get("axial_rate", 1e-4)),
-               "axial_strain": float(d.get("axial_strain", 0.2))}
-    return {"control": control, "stop": {}, "output": {"every_steps": int(d.get("every_steps", 100))}}
-
-
 def run_json(config: dict, run: RunSpec) -> dict:
     """The base run JSON of the run's path, with the study's changes, and the
     run's identity in meta (the analysis reads it)."""
     if run.change is not None:
         config = KeyChange.from_json(run.change).apply(config)
     if run.path in LOADING_PATHS:
-        doc = ec.loading_run_json(config, run.path, run.sample.porosity, loading_json(config, run))
-        doc["meta"].update({"csr": run.csr} if run.csr is not None else {"lateral_stress": doc["control"]["lateral_stress"]})
+        test = LOADING_PATHS[run.path]
+        doc = ec.loading_run_json(config, run.path, run.sample.porosity, test.loading(config, run))
+        doc["meta"].update(test.meta(run, doc))
     else:
         doc = ec.run_json(config, run.path, run.sample.porosity)
     if config.get("shear_timestep"):
@@ -396,26 +365,19 @@ def run_json(config: dict, run: RunSpec) -> dict:
 
 
 def loading_plan_json(config: dict, name: str, runs_dir: str) -> dict:
-    """What the analysis of the cyclic or drained tests reads: their settings and
-    run files (and, for the drained tests, the base undrained runs beside them)."""
-    runs = LOADING_RUNS[name](config)
+    """What the analysis of loading test `name` reads: its settings, its run
+    files, and what else its module adds (the drained tests: the base
+    undrained runs beside them)."""
     plan = {"study": name, "settings": copy.deepcopy(config.get(name) or {}),
-            "runs": [f"{runs_dir}/{r.name}.h5" for r in runs]}
-    if name == "drained":
-        porosities = {ec.porosity_label(r.sample.porosity) for r in runs}
-        plan["undrained"] = [f"{runs_dir}/{r.name}.h5" for r in base_runs(config)
-                             if ec.porosity_label(r.sample.porosity) in porosities]
+            "runs": [f"{runs_dir}/{r.name}.h5" for r in loading_runs(config, name)]}
+    plan.update(LOADING_TESTS[name].plan_extra(config, sys.modules[__name__], runs_dir))
     return plan
 
 
 def describe_run(config: dict, run: RunSpec) -> str:
     """What a run does, for the job's message."""
-    if run.path in CYCLIC_PATHS.values():
-        c = config.get("cyclic") or {}
-        return f"cyclic undrained {c.get('path', 'triaxial')} at CSR {run.csr:g}, up to {c.get('max_cycles', 30)} cycles"
-    if run.path == DRAINED_PATH:
-        d = config.get("drained") or {}
-        return f"drained triaxial to axial strain {float(d.get('axial_strain', 0.2)):g}"
+    if run.path in LOADING_PATHS:
+        return LOADING_PATHS[run.path].describe(config, run)
     end = run.eps_dev_end if run.eps_dev_end is not None else float(config["eps_dev_end"])
     return f"along {run.path} to eps_dev={end:g}"
 

@@ -1,0 +1,72 @@
+"""Drained triaxial compression of the samples at a constant lateral stress
+(the samples' mean stress unless given), beside the undrained runs."""
+
+from . import LoadingTest
+
+PATH = "DTC"
+
+
+def _settings(config):
+    return config.get("drained") or {}
+
+
+def runs(config, names):
+    d = _settings(config)
+    lateral = d.get("lateral_stress")
+    lateral = None if lateral is None or float(lateral) == float(config["mean_stress"]) else float(lateral)
+    return [names.RunSpec(PATH, names.SampleSpec(float(p), replicate=k), lateral_stress=lateral)
+            for p in d.get("porosities", []) for k in range(1, int(d.get("replicates", 1)) + 1)]
+
+
+def loading(config, run):
+    d = _settings(config)
+    lateral = run.lateral_stress if run.lateral_stress is not None else float(config["mean_stress"])
+    control = {"type": "drained", "lateral_stress": lateral, "axial_rate": float(d.get("axial_rate", 1e-4)),
+               "axial_strain": float(d.get("axial_strain", 0.2))}
+    return {"control": control, "stop": {}, "output": {"every_steps": int(d.get("every_steps", 100))}}
+
+
+def describe(config, run):
+    return f"drained triaxial to axial strain {float(_settings(config).get('axial_strain', 0.2)):g}"
+
+
+def meta(run, doc):
+    return {"lateral_stress": doc["control"]["lateral_stress"]}
+
+
+def plan_extra(config, names, runs_dir):
+    """The base undrained runs of the same porosities, drawn beside the drained ones."""
+    porosities = {names.ec.porosity_label(r.sample.porosity) for r in runs(config, names)}
+    return {"undrained": [f"{runs_dir}/{r.name}.h5" for r in names.base_runs(config)
+                          if names.ec.porosity_label(r.sample.porosity) in porosities]}
+
+
+def analyze(plan, settings, outdir, write_csv):
+    import os
+
+    from ..drained import analyze_drained
+    from ..drained_figures import write_drained_figures
+    from ..io import read_run
+
+    results = [analyze_drained(read_run(f)) for f in plan["runs"]]
+    figures = write_drained_figures(results, plan.get("undrained", []), os.path.join(outdir, "figures"))
+    return results, figures
+
+
+def blocks(results, settings, figures):
+    from ..loading_report import drained_blocks
+
+    return drained_blocks(results, settings, figures)
+
+
+def _result_type():
+    from ..drained import DrainedRun
+
+    return DrainedRun
+
+
+TEST = LoadingTest(
+    name="drained", title="quicksand: drained triaxial tests",
+    target="the drained triaxial tests beside the undrained ones",
+    paths=(PATH,), runs=runs, loading=loading, describe=describe, meta=meta, analyze=analyze,
+    result_type=_result_type(), blocks=blocks, plan_extra=plan_extra)
