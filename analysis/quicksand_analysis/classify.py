@@ -40,7 +40,6 @@ LIQUEFACTION = "liquefaction"
 TEMPORARY = "temporary liquefaction"
 NO_FLOW = "no flow"
 SOFTENING = "strain softening"
-CLASSES = (LIQUEFACTION, TEMPORARY, NO_FLOW, SOFTENING)
 
 THRESHOLDS = {
     "PEAK_DROP_MIN": PEAK_DROP_MIN, "PEAK_MIN_REL_P0": PEAK_MIN_REL_P0,

@@ -26,7 +26,6 @@ GROUP = "snapshots"
 NAME_PATTERN = re.compile(r"^\d{5}$")
 ATTRIBUTES = ("step", "time", "eps_dev", "RF")
 PARTICLE_REQUIRED = ("position", "radius")
-PARTICLE_OPTIONAL = ("velocity", "angular_velocity")
 CONTACT_REQUIRED = ("pairs", "branch", "normal_force", "sliding")
 CONTACT_OPTIONAL = ("tangential_force",)
 STATES = ("start", "rf_min", "end")
