@@ -208,6 +208,12 @@ def test_the_sweep_study_changes_one_key_at_a_time():
     assert sp.run_json(config, measured)["measure"] == ["fabric", "coordination"]
     # The study's config is left as it was.
     assert config["engine"]["material"]["youngs_modulus"] == 7e10
+    # An object value, named: the whole prepare object, samples of its own under that name.
+    config["studies"]["sweep"] = {"keys": [{"key": "prepare", "values": [{"max_steps": 10}],
+                                            "names": ["long-stages"]}]}
+    (slow,) = sp.conditions(config, "sweep")[1].sets[1][:1]
+    assert slow.sample.name == "n0.425_long-stages" and slow.name == "UTC_n0.425_long-stages"
+    assert sp.prepare_json(config, slow.sample)["prepare"] == {"max_steps": 10}
 
 
 def test_older_configs_extra_porosities_at_studies_sweep():

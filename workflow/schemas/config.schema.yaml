@@ -285,6 +285,10 @@ properties:
                   properties:
                     key: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\.[A-Za-z_][A-Za-z0-9_]*)*$"}
                     values: {type: array, minItems: 1}
+                    names:
+                      description: the values' names in file names (default from the key and value)
+                      type: array
+                      items: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9.-]*$"}
               replicates:
                 description: replicate sets per value (the base samples are set 1)
                 type: integer

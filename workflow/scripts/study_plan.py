@@ -213,6 +213,7 @@ class KeyChange:
 
     key: str      # dotted, e.g. material.friction (engine.material.friction) or mean_stress
     value: object
+    name: str | None = None  # in file names, instead of one made from the key and value
 
     @property
     def path(self) -> list[str]:
@@ -225,7 +226,10 @@ class KeyChange:
 
     @property
     def tag(self) -> str:
-        """In file names: friction0.3, youngs-modulus7e9, counts-<a short hash> for a list."""
+        """In file names: the given name, else friction0.3, youngs-modulus7e9, or the
+        key's last part and a short hash of a list or object value."""
+        if self.name:
+            return self.name
         last = self.path[-1].replace("_", "-")
         if isinstance(self.value, (int, float)):
             mantissa, exponent = f"{float(self.value):.12e}".split("e")
@@ -235,12 +239,12 @@ class KeyChange:
         return f"{last}{text}"
 
     def to_json(self) -> str:
-        return json.dumps({"key": self.key, "value": self.value}, sort_keys=True)
+        return json.dumps({"key": self.key, "value": self.value, "name": self.name}, sort_keys=True)
 
     @staticmethod
     def from_json(text: str) -> "KeyChange":
         d = json.loads(text)
-        return KeyChange(d["key"], d["value"])
+        return KeyChange(d["key"], d["value"], d.get("name"))
 
     def apply(self, config: dict) -> dict:
         """A copy of the config with the key set to the value."""

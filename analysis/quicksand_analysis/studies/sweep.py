@@ -2,7 +2,8 @@
 (the engine's material, contact or damping keys, the mean stress, the size
 distribution), each against the base values.
 
-Settings: ``keys: [{key: material.friction, values: [0.3]}, ...]`` and
+Settings: ``keys: [{key: material.friction, values: [0.3]}, ...]`` (and,
+for values whose made-up file names would be a hash, ``names`` for them) and
 ``replicates``. A key is a dotted path into the workflow config when its
 first part is one of the config's own keys (``mean_stress``, ``particles``,
 ``prepare``, ``shear``, ``engine``), else into the ``engine`` block (so
@@ -25,9 +26,9 @@ def conditions(config, names):
         config, porosities, k, lambda path, p, r: names.RunSpec(path, names.SampleSpec(p, replicate=r))))
     out = [base]
     for item in settings.get("keys") or []:
-        key = item["key"]
-        for value in item.get("values", []):
-            change = names.KeyChange(key, value)
+        key, tags = item["key"], item.get("names") or []
+        for i, value in enumerate(item.get("values", [])):
+            change = names.KeyChange(key, value, tags[i] if i < len(tags) else None)
             if change.is_base(config):
                 continue
             out.append(names.Condition("sweep", change.tag, f"{key} = {change.shown}", {key: value},
