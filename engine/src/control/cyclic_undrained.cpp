@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "quicksand/io/checkpoint_group.hpp"
 #include "quicksand/io/json_reader.hpp"
 #include "quicksand/measure/strain.hpp"
 #include "quicksand/measure/stress.hpp"
@@ -95,41 +96,41 @@ std::vector<double> CyclicUndrained::series_values() const {
   return {static_cast<double>(reversals_ / 2), static_cast<double>(reversals_)};
 }
 
-void CyclicUndrained::save(hid_t group) const {
-  h5::write_attr(group, "p0", p0_);
-  h5::write_attr(group, "q_cyc", q_cyc_);
-  h5::write_attr(group, "direction", static_cast<std::int64_t>(direction_));
-  h5::write_attr(group, "net_steps", static_cast<std::int64_t>(net_steps_));
-  h5::write_attr(group, "net_steps_dt", dt_);
-  h5::write_attr(group, "strain_before", strain_before_);
-  h5::write_attr(group, "reversals", static_cast<std::int64_t>(reversals_));
+void CyclicUndrained::save(CheckpointGroup& group) const {
+  group.write("p0", p0_);
+  group.write("q_cyc", q_cyc_);
+  group.write("direction", static_cast<std::int64_t>(direction_));
+  group.write("net_steps", static_cast<std::int64_t>(net_steps_));
+  group.write("net_steps_dt", dt_);
+  group.write("strain_before", strain_before_);
+  group.write("reversals", static_cast<std::int64_t>(reversals_));
   const double range[4] = {half_min_, half_max_, previous_min_, previous_max_};
-  h5::write_doubles(group, "axial_ranges", range, {4}, "1");
-  h5::write_attr(group, "liquefied", static_cast<std::int64_t>(liquefied_));
-  h5::write_attr(group, "strain_met", static_cast<std::int64_t>(strain_met_));
-  h5::write_attr(group, "p_met", static_cast<std::int64_t>(p_met_));
-  h5::write_attr(group, "reversed", static_cast<std::int64_t>(reversed_));
+  group.write("axial_ranges", range, 4, "1");
+  group.write("liquefied", static_cast<std::int64_t>(liquefied_));
+  group.write("strain_met", static_cast<std::int64_t>(strain_met_));
+  group.write("p_met", static_cast<std::int64_t>(p_met_));
+  group.write("reversed", static_cast<std::int64_t>(reversed_));
 }
 
-void CyclicUndrained::restore(hid_t group) {
-  p0_ = h5::read_attr_double(group, "p0");
-  q_cyc_ = h5::read_attr_double(group, "q_cyc");
-  direction_ = h5::read_attr_int(group, "direction") > 0 ? 1 : -1;
-  net_steps_ = h5::read_attr_int(group, "net_steps");
-  if (h5::has_attr(group, "net_steps_dt")) {  // (absent: a checkpoint from before variable steps)
-    dt_ = h5::read_attr_double(group, "net_steps_dt");
-    strain_before_ = h5::read_attr_double(group, "strain_before");
+void CyclicUndrained::restore(const CheckpointGroup& group) {
+  p0_ = group.read_double("p0");
+  q_cyc_ = group.read_double("q_cyc");
+  direction_ = group.read_int("direction") > 0 ? 1 : -1;
+  net_steps_ = group.read_int("net_steps");
+  if (group.has_value("net_steps_dt")) {  // (absent: a checkpoint from before variable steps)
+    dt_ = group.read_double("net_steps_dt");
+    strain_before_ = group.read_double("strain_before");
   }
-  reversals_ = static_cast<int>(h5::read_attr_int(group, "reversals"));
-  const auto range = h5::read_doubles(group, "axial_ranges", {4});
+  reversals_ = static_cast<int>(group.read_int("reversals"));
+  const auto range = group.read_doubles("axial_ranges", 4);
   half_min_ = range[0];
   half_max_ = range[1];
   previous_min_ = range[2];
   previous_max_ = range[3];
-  liquefied_ = h5::read_attr_int(group, "liquefied") != 0;
-  strain_met_ = h5::read_attr_int(group, "strain_met") != 0;
-  p_met_ = h5::read_attr_int(group, "p_met") != 0;
-  reversed_ = h5::read_attr_int(group, "reversed") != 0;
+  liquefied_ = group.read_int("liquefied") != 0;
+  strain_met_ = group.read_int("strain_met") != 0;
+  p_met_ = group.read_int("p_met") != 0;
+  reversed_ = group.read_int("reversed") != 0;
 }
 
 std::string CyclicUndrained::describe() const {

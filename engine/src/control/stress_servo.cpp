@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "quicksand/io/checkpoint_group.hpp"
 #include "quicksand/io/json_reader.hpp"
 #include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/stress.hpp"
@@ -103,20 +104,20 @@ std::string StressServo::describe() const {
   return o.str();
 }
 
-void StressServo::save(hid_t group) const {
-  h5::write_attr(group, "good_steps", static_cast<std::int64_t>(good_steps_));
-  h5::write_attr(group, "calls", static_cast<std::int64_t>(calls_));
-  h5::write_attr(group, "last_error", last_error_);
-  h5::write_mat3(group, "L", L_, "1/s");
-  h5::write_mat3(group, "integral_rate", integral_rate_, "1/s");
+void StressServo::save(CheckpointGroup& group) const {
+  group.write("good_steps", static_cast<std::int64_t>(good_steps_));
+  group.write("calls", static_cast<std::int64_t>(calls_));
+  group.write("last_error", last_error_);
+  group.write("L", L_, "1/s");
+  group.write("integral_rate", integral_rate_, "1/s");
 }
 
-void StressServo::restore(hid_t group) {
-  good_steps_ = static_cast<int>(h5::read_attr_int(group, "good_steps"));
-  calls_ = static_cast<std::uint64_t>(h5::read_attr_int(group, "calls"));
-  last_error_ = h5::read_attr_double(group, "last_error");
-  L_ = h5::read_mat3(group, "L");
-  integral_rate_ = h5::exists(group, "integral_rate") ? h5::read_mat3(group, "integral_rate") : Mat3::Zero();
+void StressServo::restore(const CheckpointGroup& group) {
+  good_steps_ = static_cast<int>(group.read_int("good_steps"));
+  calls_ = static_cast<std::uint64_t>(group.read_int("calls"));
+  last_error_ = group.read_double("last_error");
+  L_ = group.read_mat3("L");
+  integral_rate_ = group.has_array("integral_rate") ? group.read_mat3("integral_rate") : Mat3::Zero();
 }
 
 ServoSettings read_servo_settings(JsonReader r, ServoSettings s) {

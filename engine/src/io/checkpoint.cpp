@@ -14,6 +14,7 @@
 #include <filesystem>
 
 #include "quicksand/io/atomic_file.hpp"
+#include "quicksand/io/checkpoint_group.hpp"
 #include "quicksand/io/checksum.hpp"
 #include "quicksand/io/hdf5.hpp"
 #include "quicksand/io/sample.hpp"
@@ -163,7 +164,8 @@ std::vector<unsigned char> run_file_bytes(const RunFile& f, const RunProgress* p
       h5::write_attr(g, "step", static_cast<std::int64_t>(f.system.step));
       h5::write_attr(g, "time", f.system.time);
       h5::Handle c = h5::create_group(g, "control");
-      control->save(c);
+      CheckpointGroup control_state(c.id());
+      control->save(control_state);
     }
   }
   return sealed_bytes(file);
@@ -236,7 +238,7 @@ ResumedRun read_checkpoint(const std::string& path, const RunConfig& cfg, const 
     // The loading from the run's first cell, then its own state.
     r.control = cfg.control.make(LoadingStart{sys, r.progress.h_reference, 0});
     h5::Handle cg = h5::open_group(rg, "control");
-    r.control->restore(cg);
+    r.control->restore(CheckpointGroup(cg.id()));
   } catch (const CheckpointRefused&) {
     throw;
   } catch (const Error& e) {

@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "quicksand/io/hdf5.hpp"
 #include "quicksand/measure/series_column.hpp"
 #include "quicksand/types.hpp"
 
 namespace qs {
 
+class CheckpointGroup;
 class System;
 
 class Control {
@@ -57,8 +57,8 @@ class Control {
   virtual std::vector<SeriesColumn> series_columns() const { return {}; }
   virtual std::vector<double> series_values() const { return {}; }
   // Its state in a checkpoint, and back: a resumed run continues exactly.
-  virtual void save(hid_t) const {}
-  virtual void restore(hid_t) {}
+  virtual void save(CheckpointGroup&) const {}
+  virtual void restore(const CheckpointGroup&) {}
 
   virtual std::string describe() const = 0;
 };

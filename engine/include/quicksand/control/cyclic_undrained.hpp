@@ -52,8 +52,8 @@ class CyclicUndrained final : public Control {
   bool keeps_volume() const override { return true; }
   std::vector<SeriesColumn> series_columns() const override { return {{"cycle", "1"}, {"reversals", "1"}}; }
   std::vector<double> series_values() const override;
-  void save(hid_t group) const override;
-  void restore(hid_t group) override;
+  void save(CheckpointGroup& group) const override;
+  void restore(const CheckpointGroup& group) override;
   std::string describe() const override;
 
   double q_cyc() const { return q_cyc_; }

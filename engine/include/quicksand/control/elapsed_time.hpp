@@ -6,7 +6,9 @@
 #pragma once
 #include <cstdint>
 
-#include "quicksand/io/hdf5.hpp"
+#include <string>
+
+#include "quicksand/io/checkpoint_group.hpp"
 
 namespace qs {
 
@@ -33,17 +35,17 @@ class ElapsedTime {
     dt_ = dt;
   }
 
-  void save(hid_t group, const std::string& prefix) const {
-    h5::write_attr(group, prefix + "_before", before_);
-    h5::write_attr(group, prefix + "_since", static_cast<std::int64_t>(since_));
-    h5::write_attr(group, prefix + "_dt", dt_);
+  void save(CheckpointGroup& group, const std::string& prefix) const {
+    group.write(prefix + "_before", before_);
+    group.write(prefix + "_since", static_cast<std::int64_t>(since_));
+    group.write(prefix + "_dt", dt_);
   }
   // (A checkpoint of an engine before variable steps holds none: the start's.)
-  void restore(hid_t group, const std::string& prefix) {
-    if (!h5::has_attr(group, prefix + "_dt")) return;
-    before_ = h5::read_attr_double(group, prefix + "_before");
-    since_ = static_cast<std::uint64_t>(h5::read_attr_int(group, prefix + "_since"));
-    dt_ = h5::read_attr_double(group, prefix + "_dt");
+  void restore(const CheckpointGroup& group, const std::string& prefix) {
+    if (!group.has_value(prefix + "_dt")) return;
+    before_ = group.read_double(prefix + "_before");
+    since_ = static_cast<std::uint64_t>(group.read_int(prefix + "_since"));
+    dt_ = group.read_double(prefix + "_dt");
   }
 
  private:

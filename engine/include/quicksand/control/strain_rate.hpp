@@ -32,8 +32,8 @@ class StrainRateControl final : public Control {
   bool keeps_volume() const override;
   std::optional<Mat3> next_cell(const System& system) const override;
   std::string describe() const override;
-  void save(hid_t group) const override { elapsed_.save(group, "elapsed"); }
-  void restore(hid_t group) override { elapsed_.restore(group, "elapsed"); }
+  void save(CheckpointGroup& group) const override { elapsed_.save(group, "elapsed"); }
+  void restore(const CheckpointGroup& group) override { elapsed_.restore(group, "elapsed"); }
   const Vec3& rates() const { return rates_; }
 
  private:

@@ -13,7 +13,6 @@
 #include <optional>
 
 #include "quicksand/control/control.hpp"
-#include "quicksand/io/hdf5.hpp"
 
 namespace qs {
 
@@ -43,8 +42,8 @@ class StressServo : public Control {
   void apply(System& system) override;
   bool converged() const override { return good_steps_ >= settings_.hold_steps; }
   bool reads_state_next() const override;
-  void save(hid_t group) const override;
-  void restore(hid_t group) override;
+  void save(CheckpointGroup& group) const override;
+  void restore(const CheckpointGroup& group) override;
   std::string describe() const override;
   int good_steps() const { return good_steps_; }
 
