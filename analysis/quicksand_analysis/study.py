@@ -65,6 +65,7 @@ class RunNumbers:
     z_mech_start: float
     rattlers_start: float   # fraction of particles with fewer than 2 contacts at the start (nan: no snapshot)
     horizon: float = math.inf  # where the run stopped, when before the study's eps_dev_end
+    fabric_start: float = math.nan  # contact-normal fabric anisotropy a_d at the start (nan: not measured)
     # (Beyond the horizon: onset, min RF and peak q are nan, the class BEYOND;
     # an onset nan in a run with a finite horizon means "not by the horizon".)
 
@@ -162,7 +163,8 @@ def run_numbers(condition, replicate, analysis, horizon=None):
         f_small=_at(eps, df["f_sliding"].to_numpy(dtype=float), SMALL_STRAIN),
         z_start=float(df["Z"].iloc[0]),
         z_mech_start=float(df["Z_mech"].iloc[0]) if "Z_mech" in df else math.nan,
-        rattlers_start=_rattlers(analysis.run))
+        rattlers_start=_rattlers(analysis.run),
+        fabric_start=float(df["fabric_anisotropy"].iloc[0]) if "fabric_anisotropy" in df else math.nan)
 
 
 def _finite(values):
@@ -262,7 +264,7 @@ def majority_class(runs):
 
 
 SUMMARY_QUANTITIES = ("onset", "peak_q", "min_rf", "min_rf_eps_dev", "inertial_start", "f_small", "z_start",
-                      "rattlers_start")
+                      "rattlers_start", "fabric_start")
 
 
 def summary_rows(result):

@@ -131,11 +131,12 @@ def summary_blocks(result):
     table = [[labels[r["condition"]], r["path"], f"{r['porosity']:.4g}", r["sets"], r["class"],
               r["classes"] if r["sets"] > 1 else "", _range(r, "onset"), _range(r, "peak_q", ".4g", 1e-3),
               _range(r, "min_rf", ".3f"), _range(r, "min_rf_eps_dev", ".3g"), _range(r, "inertial_start", ".2g"),
-              _range(r, "f_small", ".2f"), _range(r, "z_start", ".3f"), _range(r, "rattlers_start", ".3f")]
+              _range(r, "f_small", ".2f"), _range(r, "z_start", ".3f"), _range(r, "rattlers_start", ".3f"),
+              _range(r, "fabric_start", ".3f")]
              for r in rows]
     return [("table", ["condition", "path", "porosity", "sets", "class", "classes (count)", "RF < 1 onset",
                        "peak q (kPa)", "min RF", "at eps_dev", "I at start", "f at eps_dev 5e-4",
-                       "Z at start", "rattlers at start"], table),
+                       "Z at start", "rattlers at start", "fabric a_d at start"], table),
             ("p", "Median over the replicate sets, their range in brackets; class: the majority class "
                   "(ties go to the more liquefiable one); RF < 1 onset '-': RF stays >= 1 in every set.")]
 
