@@ -2,6 +2,7 @@
 # (workflow/scripts/study_plan.py): the base experiment's and the studies'
 # jobs share files wherever they are the same job.
 
+import functools
 import glob
 import os
 import re
@@ -48,6 +49,21 @@ if _CHANGE_ERRORS:
                         + (f" (and {len(_CHANGE_ERRORS) - 1} more)" if len(_CHANGE_ERRORS) > 1 else ""))
 SAMPLE_SPECS = sp.all_samples(config, STUDIES)
 RUN_SPECS = sp.all_runs(config, STUDIES)
+
+
+
+@functools.lru_cache(maxsize=None)
+def run_doc(name):
+    """The engine JSON of run `name`, built once per workflow process (its
+    config file, its step estimate and its disk estimate all read this one)."""
+    return sp.run_json(config, RUN_SPECS[name])
+
+
+@functools.lru_cache(maxsize=None)
+def prepare_doc(name):
+    """The prepare JSON of sample `name`, built once per workflow process."""
+    return sp.prepare_json(config, SAMPLE_SPECS[name])
+
 
 BASE_RUNS = sp.base_runs(config)
 SAMPLES = [f"{R}/samples/{name}.h5" for name in dict.fromkeys(r.sample.name for r in BASE_RUNS)]
@@ -131,7 +147,7 @@ def job_files(job):
     """(kind, modelled bytes) of an engine job's output file."""
     if job.rule.name == "prepare":
         return "sample", je.sample_bytes(N_PARTICLES)
-    return "run", je.run_bytes(sp.run_json(config, RUN_SPECS[job.wildcards.run]), N_PARTICLES, int(job.params.steps))
+    return "run", je.run_bytes(run_doc(job.wildcards.run), N_PARTICLES, int(job.params.steps))
 
 
 def plan_in_job_stats():

@@ -9,7 +9,7 @@ rule prepare_config:
         script=ENGINE_CONFIG,
         # the whole JSON is a param: any change of config re-writes it (and so
         # re-runs what depends on it)
-        json=lambda wc: ec.compact(sp.prepare_json(config, SAMPLE_SPECS[wc.sample])),
+        json=lambda wc: ec.compact(prepare_doc(wc.sample)),
     log:
         f"{R}/logs/configs/prepare_{{sample}}.log",
     threads: 1
@@ -23,7 +23,7 @@ rule prepare_config:
 
 
 def prepare_steps(wc):
-    return je.prepare_steps(sp.prepare_json(config, SAMPLE_SPECS[wc.sample]), MIN_RADIUS)
+    return je.prepare_steps(prepare_doc(wc.sample), MIN_RADIUS)
 
 
 rule prepare:

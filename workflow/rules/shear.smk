@@ -8,7 +8,7 @@ rule run_config:
     params:
         py=SCRIPT_PY,
         script=ENGINE_CONFIG,
-        json=lambda wc: ec.compact(sp.run_json(config, RUN_SPECS[wc.run])),
+        json=lambda wc: ec.compact(run_doc(wc.run)),
     log:
         f"{R}/logs/configs/{{run}}.log",
     threads: 1
@@ -22,7 +22,7 @@ rule run_config:
 
 
 def shear_steps(wc):
-    return je.run_steps(sp.run_json(config, RUN_SPECS[wc.run]), MIN_RADIUS)
+    return je.run_steps(run_doc(wc.run), MIN_RADIUS)
 
 
 rule shear:
