@@ -14,8 +14,9 @@ import os
 
 from .errors import AnalysisError
 
-WALL_CLOCK = frozenset({"wall_seconds", "prepare_seconds", "seconds"})
-"""Datasets and attributes that time a job; they differ from run to run."""
+WALL_CLOCK = frozenset({"wall_seconds", "prepare_seconds", "seconds", "engine_build"})
+"""Datasets and attributes that time a job or name the build that ran it
+(its commit); they differ from run to run, not in what was computed."""
 
 OF_THE_WHOLE_FILE = frozenset({"checksum"})
 """Attributes computed over the whole file, wall-clock fields included (what

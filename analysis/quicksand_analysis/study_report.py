@@ -176,12 +176,13 @@ def agreement_table(rows):
     return ("table", ["path", "porosity", "quantity", *names, "difference", "allowed", "agree", "by"], table)
 
 
-def against_first_blocks(result, floors_key, what):
-    """Each condition against the first listed (agreement.against_first_rows)."""
+def against_first_blocks(result, floors_key, each, what):
+    """Each condition against the first listed (agreement.against_first_rows);
+    `each` names one condition ("Each time step"), `what` them all ("time steps")."""
     rows = against_first_rows(result, floors_key)
     if not rows:
         return [("p", f"The comparison needs two {what} or more.")]
-    blocks = [("p", f"Each of the {what} against the first listed, per path and porosity: the deciding "
+    blocks = [("p", f"{each} against the first listed, per path and porosity: the deciding "
                     "quantities agree when their medians over the replicate sets differ by no more than the "
                     "sets' scatter (or the floor, where they scatter less).")]
     for other in dict.fromkeys(r["other"] for r in rows):

@@ -53,7 +53,7 @@ def tables(result):
 def _agreement(result):
     from ..study_report import against_first_blocks
 
-    return against_first_blocks(result, "agreement", "values")
+    return against_first_blocks(result, "agreement", "Each value", "values")
 
 
 STUDY = Study(

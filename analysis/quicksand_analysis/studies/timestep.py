@@ -42,7 +42,7 @@ def tables(result):
 def _agreement(result):
     from ..study_report import against_first_blocks
 
-    return against_first_blocks(result, "agreement", "time steps")
+    return against_first_blocks(result, "agreement", "Each time step", "time steps")
 
 
 STUDY = Study(
