@@ -33,10 +33,31 @@ void NeighborList::build(Particles& p, const Cell& cell) {
     if (widths[a] < 2.0 * cutoff)
       throw Error("cell: too small for the interaction range (face distance " +
                   std::to_string(widths[a]) + " m < 2 x " + std::to_string(cutoff) + " m)");
-
-  // Wrap positions into [0,1); remember the integer wraps to re-key old pairs.
+  wrap_positions(p);
+  index_old_pairs(n);
+  const BinGrid grid = bin_particles(p, widths, cutoff);
+  const Mat3& h = cell.h();
+  clear_new_list(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    find_neighbours(p, h, grid, i);
+    append_pairs(i);
+  }
   BuildScratch& w = scratch_;
-  std::vector<Vec3i>& wrap = w.wrap;
+  carry_states_over(w.source);
+  first.swap(w.first);
+  second.swap(w.second);
+  shift.swap(w.shift);
+  touching.swap(w.touching);
+  ++layout;
+  set_reference(p.s, h);
+  refresh(p, cell);
+  ++builds;
+}
+
+// Wrap positions into [0,1); remember the integer wraps to re-key old pairs.
+void NeighborList::wrap_positions(Particles& p) {
+  const std::size_t n = p.size();
+  std::vector<Vec3i>& wrap = scratch_.wrap;
   wrap.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (!p.s[i].allFinite() || p.s[i].cwiseAbs().maxCoeff() > 1e6)
@@ -49,17 +70,22 @@ void NeighborList::build(Particles& p, const Cell& cell) {
       if (p.s[i][a] >= 1.0) p.s[i][a] = 0.0;  // -tiny + 1 rounds to 1
     }
   }
+}
 
-  // Old pairs of each particle (the list is sorted by first particle).
-  std::vector<std::uint32_t>& old_offset = w.old_offset;
+// Old pairs of each particle (the list is sorted by first particle).
+void NeighborList::index_old_pairs(std::size_t n) {
+  std::vector<std::uint32_t>& old_offset = scratch_.old_offset;
   old_offset.assign(n + 1, 0);
   for (std::uint32_t i : first) ++old_offset[i + 1];
   std::partial_sum(old_offset.begin(), old_offset.end(), old_offset.begin());
+}
 
-  // Cell list in fractional coordinates: bins at least `cutoff` wide.
-  // The bin count is capped (tiny particles in a huge cell would ask for
-  // more bins than memory holds); larger bins only mean more candidate
-  // pairs, the list itself (sorted per particle) does not depend on them.
+// Cell list in fractional coordinates: bins at least `cutoff` wide.
+// The bin count is capped (tiny particles in a huge cell would ask for
+// more bins than memory holds); larger bins only mean more candidate
+// pairs, the list itself (sorted per particle) does not depend on them.
+NeighborList::BinGrid NeighborList::bin_particles(const Particles& p, const Vec3& widths, double cutoff) {
+  const std::size_t n = p.size();
   const double max_bins = std::max(4096.0, 32.0 * static_cast<double>(n));
   std::array<double, 3> fit;
   for (int a = 0; a < 3; ++a) fit[a] = std::min(1.0e6, std::floor(widths[a] / cutoff));
@@ -67,64 +93,63 @@ void NeighborList::build(Particles& p, const Cell& cell) {
     const int a = static_cast<int>(std::max_element(fit.begin(), fit.end()) - fit.begin());
     fit[a] = std::floor(0.5 * fit[a]);
   }
-  std::array<int, 3> nb;
+  BinGrid grid;
+  std::array<int, 3>& nb = grid.nb;
   for (int a = 0; a < 3; ++a) {
     nb[a] = std::max(1, static_cast<int>(fit[a]));
     if (nb[a] < 3) nb[a] = 1;
   }
   const std::size_t nbins = static_cast<std::size_t>(nb[0]) * nb[1] * nb[2];
-  auto bin_of = [&](const Vec3& s) {
-    std::array<int, 3> b;
-    for (int a = 0; a < 3; ++a) b[a] = std::min(nb[a] - 1, static_cast<int>(s[a] * nb[a]));
-    return b;
-  };
-  auto bin_index = [&](int x, int y, int z) {
-    return (static_cast<std::size_t>(x) * nb[1] + y) * nb[2] + z;
-  };
+  BuildScratch& w = scratch_;
   std::vector<std::uint32_t>&bin_start = w.bin_start, &bin_members = w.bin_members;
   bin_start.assign(nbins + 1, 0);
   bin_members.resize(n);
   std::vector<std::uint32_t>& particle_bin = w.particle_bin;
   particle_bin.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto b = bin_of(p.s[i]);
-    particle_bin[i] = static_cast<std::uint32_t>(bin_index(b[0], b[1], b[2]));
+    const auto b = grid.bin_of(p.s[i]);
+    particle_bin[i] = static_cast<std::uint32_t>(grid.index(b[0], b[1], b[2]));
     ++bin_start[particle_bin[i] + 1];
   }
   std::partial_sum(bin_start.begin(), bin_start.end(), bin_start.begin());
   w.fill.assign(bin_start.begin(), bin_start.end() - 1);
   for (std::size_t i = 0; i < n; ++i) bin_members[w.fill[particle_bin[i]]++] = static_cast<std::uint32_t>(i);
+  return grid;
+}
 
-  // Each particle's neighbour bins along each axis: the bin and the two
-  // beside it, or the one bin of an axis that has only one. Along z the
-  // bins of one (x, y) column are consecutive in bin_members, so the three
-  // z bins are one range (two where the column wraps): 9-18 ranges per
-  // particle instead of 27 bins.
+// The new list empty, with room for it to grow by n pairs, allocated only
+// when less than n / 2 is left (the list's size drifts a little from build
+// to build).
+void NeighborList::clear_new_list(std::size_t n) {
+  BuildScratch& w = scratch_;
+  w.first.clear();
+  w.second.clear();
+  w.shift.clear();
+  w.touching.clear();
+  w.source.clear();  // each new pair's old index, or kNew
+  if (w.first.capacity() < first.size() + n / 2) {
+    w.first.reserve(first.size() + n);
+    w.second.reserve(first.size() + n);
+    w.shift.reserve(first.size() + n);
+    w.touching.reserve(first.size() + n);
+    w.source.reserve(first.size() + n);
+  }
+}
+
+// The pairs (i, j > i) within reach, sorted, into scratch_.found. The
+// particle's neighbour bins along each axis: the bin and the two beside it,
+// or the one bin of an axis that has only one. Along z the bins of one
+// (x, y) column are consecutive in bin_members, so the three z bins are one
+// range (two where the column wraps): 9-18 ranges per particle instead of
+// 27 bins.
+void NeighborList::find_neighbours(const Particles& p, const Mat3& h, const BinGrid& grid, std::size_t i) {
+  const std::array<int, 3>& nb = grid.nb;
   std::array<int, 3> reach_bins;  // neighbour bins on each side along each axis
   for (int a = 0; a < 3; ++a) reach_bins[a] = nb[a] == 1 ? 0 : 1;
-
-  const Mat3& h = cell.h();
-  std::vector<std::uint32_t>&new_first = w.first, &new_second = w.second;
-  std::vector<ImageShift>& new_shift = w.shift;
-  std::vector<std::uint8_t>& new_touching = w.touching;
-  new_first.clear();
-  new_second.clear();
-  new_shift.clear();
-  new_touching.clear();
-  // Room for the list to grow by n pairs, allocated only when less than
-  // n / 2 is left (the list's size drifts a little from build to build).
-  std::vector<std::uint32_t>& source = w.source;  // each new pair's old index, or kNew
-  source.clear();
-  if (new_first.capacity() < first.size() + n / 2) {
-    new_first.reserve(first.size() + n);
-    new_second.reserve(first.size() + n);
-    new_shift.reserve(first.size() + n);
-    new_touching.reserve(first.size() + n);
-    source.reserve(first.size() + n);
-  }
-  std::vector<PairKey>& found = w.found;
+  const std::vector<std::uint32_t>&bin_start = scratch_.bin_start, &bin_members = scratch_.bin_members;
+  std::vector<PairKey>& found = scratch_.found;
   // The pairs (i, j > i) within reach among bin_members[from, to).
-  const auto search = [&](std::size_t i, std::uint32_t from, std::uint32_t to) {
+  const auto search = [&](std::uint32_t from, std::uint32_t to) {
     for (std::uint32_t m = from; m < to; ++m) {
       const std::uint32_t j = bin_members[m];
       if (j <= i) continue;
@@ -136,51 +161,45 @@ void NeighborList::build(Particles& p, const Cell& cell) {
       if (d.squaredNorm() < reach * reach) found.push_back(PairKey{j, ImageShift(k)});
     }
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto b = bin_of(p.s[i]);
-    found.clear();
-    for (int dx = -reach_bins[0]; dx <= reach_bins[0]; ++dx)
-      for (int dy = -reach_bins[1]; dy <= reach_bins[1]; ++dy) {
-        const int x = (b[0] + dx + nb[0]) % nb[0], y = (b[1] + dy + nb[1]) % nb[1];
-        const std::size_t column = bin_index(x, y, 0);
-        if (nb[2] == 1) {
-          search(i, bin_start[column], bin_start[column + 1]);
-        } else if (b[2] == 0) {  // z bins nb-1, 0, 1
-          search(i, bin_start[column + nb[2] - 1], bin_start[column + nb[2]]);
-          search(i, bin_start[column], bin_start[column + 2]);
-        } else if (b[2] == nb[2] - 1) {  // z bins nb-2, nb-1, 0
-          search(i, bin_start[column + nb[2] - 2], bin_start[column + nb[2]]);
-          search(i, bin_start[column], bin_start[column + 1]);
-        } else {
-          search(i, bin_start[column + b[2] - 1], bin_start[column + b[2] + 2]);
-        }
+  const auto b = grid.bin_of(p.s[i]);
+  found.clear();
+  for (int dx = -reach_bins[0]; dx <= reach_bins[0]; ++dx)
+    for (int dy = -reach_bins[1]; dy <= reach_bins[1]; ++dy) {
+      const int x = (b[0] + dx + nb[0]) % nb[0], y = (b[1] + dy + nb[1]) % nb[1];
+      const std::size_t column = grid.index(x, y, 0);
+      if (nb[2] == 1) {
+        search(bin_start[column], bin_start[column + 1]);
+      } else if (b[2] == 0) {  // z bins nb-1, 0, 1
+        search(bin_start[column + nb[2] - 1], bin_start[column + nb[2]]);
+        search(bin_start[column], bin_start[column + 2]);
+      } else if (b[2] == nb[2] - 1) {  // z bins nb-2, nb-1, 0
+        search(bin_start[column + nb[2] - 2], bin_start[column + nb[2]]);
+        search(bin_start[column], bin_start[column + 1]);
+      } else {
+        search(bin_start[column + b[2] - 1], bin_start[column + b[2] + 2]);
       }
-    std::sort(found.begin(), found.end());
-    for (const PairKey& key : found) {
-      // The same pair in the old list, its shift re-keyed to the wraps.
-      std::uint32_t from = kNew;
-      const Vec3i was = key.k.vector() - wrap[key.j] + wrap[i];
-      for (std::uint32_t m = old_offset[i]; m < old_offset[i + 1]; ++m)
-        if (second[m] == key.j && shift[m].vector() == was) {
-          from = m;
-          break;
-        }
-      new_first.push_back(static_cast<std::uint32_t>(i));
-      new_second.push_back(key.j);
-      new_shift.push_back(key.k);
-      new_touching.push_back(from == kNew ? 0 : touching[from]);
-      source.push_back(from);
     }
+  std::sort(found.begin(), found.end());
+}
+
+// Particle i's pairs found onto the new list, each with the old list's
+// index of the same pair (its shift re-keyed to the wraps), or kNew.
+void NeighborList::append_pairs(std::size_t i) {
+  BuildScratch& w = scratch_;
+  for (const PairKey& key : w.found) {
+    std::uint32_t from = kNew;
+    const Vec3i was = key.k.vector() - w.wrap[key.j] + w.wrap[i];
+    for (std::uint32_t m = w.old_offset[i]; m < w.old_offset[i + 1]; ++m)
+      if (second[m] == key.j && shift[m].vector() == was) {
+        from = m;
+        break;
+      }
+    w.first.push_back(static_cast<std::uint32_t>(i));
+    w.second.push_back(key.j);
+    w.shift.push_back(key.k);
+    w.touching.push_back(from == kNew ? 0 : touching[from]);
+    w.source.push_back(from);
   }
-  carry_states_over(source);
-  first.swap(new_first);
-  second.swap(new_second);
-  shift.swap(new_shift);
-  touching.swap(new_touching);
-  ++layout;
-  set_reference(p.s, h);
-  refresh(p, cell);
-  ++builds;
 }
 
 // The contact states move to the new pairs within their own array: a second

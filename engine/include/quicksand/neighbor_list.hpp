@@ -5,6 +5,8 @@
 // the list entries (one record per pair, no hash lookups in the step loop)
 // and is carried over when the list is rebuilt.
 #pragma once
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -100,6 +102,24 @@ class NeighborList {
     std::vector<std::uint8_t> touching;
   };
   BuildScratch scratch_;
+  // The cell list build() searches: nb[a] bins along each axis of the
+  // fractional coordinates, bin (x, y, z) at index (x nb[1] + y) nb[2] + z.
+  struct BinGrid {
+    std::array<int, 3> nb;
+    std::array<int, 3> bin_of(const Vec3& s) const {
+      std::array<int, 3> b;
+      for (int a = 0; a < 3; ++a) b[a] = std::min(nb[a] - 1, static_cast<int>(s[a] * nb[a]));
+      return b;
+    }
+    std::size_t index(int x, int y, int z) const { return (static_cast<std::size_t>(x) * nb[1] + y) * nb[2] + z; }
+  };
+  // build()'s steps, in order (each on scratch_).
+  void wrap_positions(Particles& p);
+  void index_old_pairs(std::size_t n);
+  BinGrid bin_particles(const Particles& p, const Vec3& widths, double cutoff);
+  void clear_new_list(std::size_t n);
+  void find_neighbours(const Particles& p, const Mat3& h, const BinGrid& grid, std::size_t i);
+  void append_pairs(std::size_t i);
   std::vector<Vec3> s_build_, s_refresh_;
   Mat3 h_build_ = Mat3::Identity();
   Mat3 h_build_inverse_ = Mat3::Identity(), h_refresh_inverse_ = Mat3::Identity();

@@ -128,6 +128,7 @@ inline bool is_zero(double v) { return std::abs(v) <= 1e-12; }  // Eigen's isZer
 // loop would make each group of lanes one long chain of dependent divisions
 // and square roots (more than the CPU can overlap with the next group); the
 // cube roots' Newton steps alone, lane after lane, do overlap.
+// (Long: one SIMD kernel, its loops sharing the per-lane arrays below.)
 inline void MindlinDeresiewicz::update(HistoryBlock& b, std::size_t n, double friction) {
   using md_detail::is_zero;
   // What the first loop passes on: the force and displacement along the axis
