@@ -46,9 +46,7 @@ RunLoop::RunLoop(RunState& state, const RunLoopSettings& settings, bool resuming
   if (resuming) {
     schedule_.set_next(s_.progress.next_output);
   } else {
-    const Observables first = observe(sys_, s_.progress.h_reference);
-    check_sane(first, sys_, settings_.config.guards);
-    s_.series.append(first, extra_values());
+    append_row();
   }
   eps_dev_ = current_eps_dev();
   take_due_snapshots();
@@ -81,7 +79,7 @@ int RunLoop::run() {
     if (recorded_last) record_row();
     if (checkpoint_after) save_periodic_checkpoint();
   }
-  if (!recorded_last) record_final_row();
+  if (!recorded_last) append_row();  // (the state it stopped at)
   progress_.finish();
   return 0;
 }
@@ -150,9 +148,7 @@ std::vector<double> RunLoop::extra_values() const {
 void RunLoop::record_row() {
   const auto row_started = std::chrono::steady_clock::now();
   ++times_.rows;
-  const Observables o = observe(sys_, s_.progress.h_reference);
-  check_sane(o, sys_, settings_.config.guards);
-  s_.series.append(o, extra_values());
+  const Observables o = append_row();
   if (s_.control->keeps_volume() && std::abs(sys_.cell.volume() / v0_ - 1.0) > 1e-10)
     throw Error("run: cell volume drifted by " + std::to_string(sys_.cell.volume() / v0_ - 1.0) +
                 " under a constant-volume control at step " + std::to_string(sys_.step));
@@ -165,11 +161,11 @@ void RunLoop::record_row() {
   times_.rows_seconds += seconds_since(row_started);
 }
 
-// The state the run stopped at, when the schedule did not record it.
-void RunLoop::record_final_row() {
+Observables RunLoop::append_row() {
   const Observables o = observe(sys_, s_.progress.h_reference);
   check_sane(o, sys_, settings_.config.guards);
   s_.series.append(o, extra_values());
+  return o;
 }
 
 void RunLoop::save_checkpoint() {

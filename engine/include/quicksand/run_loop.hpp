@@ -13,6 +13,7 @@
 #include "quicksand/io/config.hpp"
 #include "quicksand/io/series.hpp"
 #include "quicksand/io/snapshot.hpp"
+#include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/measurement.hpp"
 #include "quicksand/output_schedule.hpp"
 #include "quicksand/progress.hpp"
@@ -64,8 +65,8 @@ class RunLoop {
   double current_eps_dev() const;
   void take_due_snapshots();
   std::vector<double> extra_values() const;
-  void record_row();  // checked, with the progress line
-  void record_final_row();
+  Observables append_row();  // the state now, checked, onto the series
+  void record_row();         // a scheduled row, with the progress line
   void save_checkpoint();
   void save_periodic_checkpoint();
   double wall_seconds() const;
