@@ -26,8 +26,8 @@ import argparse
 import os
 import sys
 
-from .errors import AnalysisError
-from .smoothing import DEFAULT_WINDOW
+from quicksand_analysis.errors import AnalysisError
+from quicksand_analysis.runs.smoothing import DEFAULT_WINDOW
 
 PROG = "quicksand_analysis"
 
@@ -50,9 +50,9 @@ def _window(text):
 
 
 def cmd_onsets(args):
-    from .atomic import write_text
-    from .io import read_runs
-    from .summary import analysis_table, analyze_runs, intervals_table, table_to_csv
+    from quicksand_analysis.atomic import write_text
+    from quicksand_analysis.runs.io import read_runs
+    from quicksand_analysis.runs.summary import analysis_table, analyze_runs, intervals_table, table_to_csv
 
     analyses = analyze_runs(read_runs(args.runs), args.smooth)
     intervals = args.intervals or os.path.join(os.path.dirname(args.output), "rf_intervals.csv")
@@ -66,18 +66,19 @@ def cmd_onsets(args):
 
 
 def cmd_figures(args):
-    from .figures import make_figures
-    from .io import read_runs
+    from quicksand_analysis.figures.paper import make_figures
+    from quicksand_analysis.runs.io import read_runs
 
     make_figures(read_runs(args.runs), args.outdir)
     return 0
 
 
 def cmd_report(args):
-    from .claims import evaluate_claims, load_claims
-    from .io import read_runs
-    from .report import write_report
-    from .summary import analysis_table, analyze_runs, compare_tables, read_table, table_smoothing
+    from quicksand_analysis.claims import evaluate_claims, load_claims
+    from quicksand_analysis.runs.io import read_runs
+    from quicksand_analysis.reports.paper import write_report
+    from quicksand_analysis.runs.summary import (analysis_table, analyze_runs,
+                                                compare_tables, read_table, table_smoothing)
 
     if not (args.md or args.html):
         raise AnalysisError("report: give --md and/or --html")
@@ -103,8 +104,8 @@ def cmd_report(args):
 
 
 def cmd_check_order(args):
-    from .order_check import order_summary, order_violations
-    from .summary import read_table
+    from quicksand_analysis.runs.order_check import order_summary, order_violations
+    from quicksand_analysis.runs.summary import read_table
 
     table = read_table(args.onsets)
     violations = order_violations(table)
@@ -117,7 +118,7 @@ def cmd_check_order(args):
 
 
 def cmd_same_results(args):
-    from .same_results import differences
+    from quicksand_analysis.same_results import differences
 
     found = differences(args.dir_a, args.dir_b, args.under)
     if found:
@@ -131,16 +132,17 @@ def cmd_same_results(args):
 def _write_csv(file, rows, columns=None):
     import pandas as pd
 
-    from .atomic import write_text
+    from quicksand_analysis.atomic import write_text
     write_text(file, pd.DataFrame(rows, columns=columns).to_csv(index=False))
 
 
 def cmd_study(args):
-    from .claims import load_claims
-    from .studies import STUDIES
-    from .study import MATRIX_COLUMNS, derived_matrix_rows, evaluate_study, load_plan, matrix_rows, summary_rows
-    from .study_figures import write_study_figures
-    from .study_report import extra_column, save_result, write_study_report
+    from quicksand_analysis.claims import load_claims
+    from quicksand_analysis.studies import STUDIES
+    from quicksand_analysis.studies.evaluate import (MATRIX_COLUMNS, derived_matrix_rows, evaluate_study,
+                                                    load_plan, matrix_rows, summary_rows)
+    from quicksand_analysis.figures.studies import write_study_figures
+    from quicksand_analysis.reports.studies import extra_column, save_result, write_study_report
 
     load_claims(args.claims)
     plan = load_plan(args.plan)
@@ -149,20 +151,21 @@ def cmd_study(args):
     os.makedirs(out, exist_ok=True)
     if result.study not in STUDIES:
         raise AnalysisError(f"{args.plan}: unknown study {result.study!r}; the studies are {', '.join(STUDIES)}")
-    extra = extra_column(result)
+    study = STUDIES[result.study]
+    extra = extra_column(result, study)
     extra_rows = derived_matrix_rows(result, extra[1], extra[2]) if extra else []
     _write_csv(os.path.join(out, "claims_matrix.csv"), matrix_rows(result) + extra_rows, list(MATRIX_COLUMNS))
     _write_csv(os.path.join(out, "summary.csv"), summary_rows(result))
-    for name, rows in STUDIES[result.study].tables(result).items():
+    for name, rows in study.tables(result).items():
         _write_csv(os.path.join(out, name), rows)
-    figures = write_study_figures(result, os.path.join(out, "figures"))
+    figures = write_study_figures(study.figures, result, os.path.join(out, "figures"))
     save_result(result, os.path.join(out, "result.json"))
-    write_study_report(result, figures, os.path.join(out, "report.md"), os.path.join(out, "report.html"))
+    write_study_report(result, study, figures, os.path.join(out, "report.md"), os.path.join(out, "report.html"))
     return 0
 
 
 def _loading_plan(file, test):
-    from .study import read_plan_json
+    from quicksand_analysis.studies.evaluate import read_plan_json
 
     plan = read_plan_json(file)
     if not isinstance(plan, dict) or plan.get("study") != test or not isinstance(plan.get("runs"), list):
@@ -173,8 +176,8 @@ def _loading_plan(file, test):
 def cmd_loading_test(args):
     import dataclasses
 
-    from .loading_report import save_loading_result, write_loading_report
-    from .loading_tests import LOADING_TESTS
+    from quicksand_analysis.reports.loading import save_loading_result, write_loading_report
+    from quicksand_analysis.loading_tests import LOADING_TESTS
 
     test = LOADING_TESTS[args.command]
     plan = _loading_plan(args.plan, test.name)
@@ -184,13 +187,13 @@ def cmd_loading_test(args):
     results, figures = test.analyze(plan, settings, out, _write_csv)
     _write_csv(os.path.join(out, "runs.csv"), [dataclasses.asdict(r) for r in results])
     save_loading_result(test.name, settings, results, figures, os.path.join(out, "result.json"))
-    write_loading_report(test.name, test.blocks(results, settings, figures), os.path.join(out, "report.md"),
+    write_loading_report(test.title, test.blocks(results, settings, figures), os.path.join(out, "report.md"),
                          os.path.join(out, "report.html"))
     return 0
 
 
 def cmd_studies_report(args):
-    from .study_report import load_result, write_combined_report
+    from quicksand_analysis.reports.studies import load_result, write_combined_report
 
     results, figures = [], {}
     for d in args.dirs:
@@ -199,15 +202,18 @@ def cmd_studies_report(args):
         fig_dir = os.path.join(d, "figures")
         figures[r.study] = [(os.path.join(fig_dir, f), f[:-4]) for f in sorted(os.listdir(fig_dir))
                             if f.endswith(".png")] if os.path.isdir(fig_dir) else []
-    from .loading_report import load_loading_result
+    from quicksand_analysis.loading_tests import LOADING_TESTS
+    from quicksand_analysis.reports.loading import load_loading_result
+    from quicksand_analysis.studies import STUDIES
 
-    beyond = [block for d in args.loadings for block in load_loading_result(os.path.join(d, "result.json"))[1]]
-    write_combined_report(results, figures, args.md, args.html, beyond)
+    beyond = [block for d in args.loadings
+              for block in load_loading_result(os.path.join(d, "result.json"), LOADING_TESTS)[1]]
+    write_combined_report(results, STUDIES, figures, args.md, args.html, beyond)
     return 0
 
 
 def cmd_xdmf(args):
-    from .xdmf import write_xdmf
+    from quicksand_analysis.figures.xdmf import write_xdmf
 
     xdmf, companion = write_xdmf(args.run, args.output, args.time)
     print(f"{xdmf} (+ {companion})")
@@ -215,7 +221,7 @@ def cmd_xdmf(args):
 
 
 def cmd_force_chains(args):
-    from .force_chains import render_force_chains
+    from quicksand_analysis.figures.force_chains import render_force_chains
 
     if args.snapshot is not None:
         selections = [("number", k) for k in args.snapshot]
@@ -272,7 +278,7 @@ def build_parser():
     p.add_argument("onsets", metavar="onsets.csv")
     p.set_defaults(func=cmd_check_order)
 
-    from .same_results import DEFAULT_UNDER
+    from quicksand_analysis.same_results import DEFAULT_UNDER
     p = sub.add_parser("same-results", help="exit 1 unless two results directories hold the same "
                                             "samples, runs and tables (wall-clock fields aside)")
     p.add_argument("dir_a", metavar="DIR_A")
@@ -298,7 +304,7 @@ def build_parser():
     p.add_argument("--html", required=True, metavar="report.html")
     p.set_defaults(func=cmd_studies_report)
 
-    from .loading_tests import LOADING_TESTS
+    from quicksand_analysis.loading_tests import LOADING_TESTS
     for test in LOADING_TESTS.values():
         p = sub.add_parser(test.name, help=test.target)
         p.add_argument("plan", metavar="PLAN.json", help="the workflow's plan: {study, settings, runs, ...}")
@@ -313,7 +319,7 @@ def build_parser():
                    help="what ParaView's time axis is (default eps_dev)")
     p.set_defaults(func=cmd_xdmf)
 
-    from .snapshots import STATES
+    from quicksand_analysis.runs.snapshots import STATES
     p = sub.add_parser("force-chains", help="force-chain picture of a slice (PNG)")
     p.add_argument("run", metavar="RUN.h5")
     which = p.add_mutually_exclusive_group()

@@ -18,12 +18,12 @@ import inspect
 import numpy as np
 import yaml
 
-from .classify import LIQUEFACTION, NO_FLOW, TEMPORARY
-from .errors import AnalysisError
-from .io import path_sort_key
-from .onsets import onset_sort_key
-from .order_check import order_violations
-from .summary import analysis_table
+from quicksand_analysis.runs.classify import LIQUEFACTION, NO_FLOW, TEMPORARY
+from quicksand_analysis.errors import AnalysisError
+from quicksand_analysis.runs.io import path_sort_key
+from quicksand_analysis.runs.onsets import onset_sort_key
+from quicksand_analysis.runs.order_check import order_violations
+from quicksand_analysis.runs.summary import analysis_table
 
 CHECKS = {}
 

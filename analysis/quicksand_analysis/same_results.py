@@ -12,7 +12,7 @@ results as an uninterrupted local run: this is the check.
 import csv
 import os
 
-from .errors import AnalysisError
+from quicksand_analysis.errors import AnalysisError
 
 WALL_CLOCK = frozenset({"wall_seconds", "prepare_seconds", "seconds", "engine_build"})
 """Datasets and attributes that time a job or name the build that ran it

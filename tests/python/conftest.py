@@ -34,7 +34,7 @@ def paper_files(tmp_path_factory):
 @pytest.fixture
 def analyze_files():
     """files -> list of RunAnalysis (default smoothing)."""
-    from quicksand_analysis.io import read_runs
-    from quicksand_analysis.summary import analyze_runs
+    from quicksand_analysis.runs.io import read_runs
+    from quicksand_analysis.runs.summary import analyze_runs
 
     return lambda files, **kw: analyze_runs(read_runs(files), **kw)

@@ -1,4 +1,4 @@
-"""Whether two conditions agree (analysis/quicksand_analysis/agreement.py),
+"""Whether two conditions agree (analysis/quicksand_analysis/studies/agreement.py),
 on synthetic replicate sets with known answers: the rate study's
 convergence verdict per quantity, porosity and path against the replicate
 sets' scatter (not a fixed tolerance alone), the "at the converged rate"
@@ -8,9 +8,9 @@ import pytest
 
 import synthetic_runs as S
 import test_studies
-from quicksand_analysis.agreement import (CONVERGED, convergence_rows, converged_cells, converged_matrix_rows,
+from quicksand_analysis.studies.agreement import (CONVERGED, convergence_rows, converged_cells, converged_matrix_rows,
                                           against_first_rows)
-from quicksand_analysis.study import BEYOND, SMALL_STRAIN, evaluate_study
+from quicksand_analysis.studies.evaluate import BEYOND, SMALL_STRAIN, evaluate_study
 from test_studies import CLAIMS, C4, plan, sets  # noqa: F401  (sets: the replicate sets' fixture)
 
 # sets: "ok1".."ok3" paper-like and alike; "late": UTC 0.419's onset three

@@ -8,8 +8,8 @@ import pytest
 import synthetic_runs as S
 from quicksand_analysis.claims import CHECKS, evaluate_claims, load_claims
 from quicksand_analysis.errors import AnalysisError
-from quicksand_analysis.io import read_run
-from quicksand_analysis.summary import analyze_run
+from quicksand_analysis.runs.io import read_run
+from quicksand_analysis.runs.summary import analyze_run
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CLAIMS = os.path.join(ROOT, "paper", "claims.yaml")

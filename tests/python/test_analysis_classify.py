@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from quicksand_analysis import classify as C
+from quicksand_analysis.runs import classify as C
 from synthetic_runs import bump, eps_grid
 
 EPS = eps_grid()

@@ -1,4 +1,4 @@
-"""Cycles to liquefaction (analysis/quicksand_analysis/cyclic.py) on synthetic
+"""Cycles to liquefaction (analysis/quicksand_analysis/loading_tests/cyclic_analysis.py) on synthetic
 cyclic series with known answers, and the drained numbers on a synthetic
 drained run.
 
@@ -18,10 +18,10 @@ import h5py
 import numpy as np
 import pytest
 
-from quicksand_analysis.cyclic import (analyze_cyclic, cycle_coordinate, double_amplitude, first_crossing,
+from quicksand_analysis.loading_tests.cyclic_analysis import (analyze_cyclic, cycle_coordinate, double_amplitude, first_crossing,
                                        rf_order, summary_rows)
-from quicksand_analysis.drained import analyze_drained
-from quicksand_analysis.io import read_run
+from quicksand_analysis.loading_tests.drained_analysis import analyze_drained
+from quicksand_analysis.runs.io import read_run
 from synthetic_runs import write_run
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))

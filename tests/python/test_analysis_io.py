@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from quicksand_analysis.errors import AnalysisError
-from quicksand_analysis.io import long_frame, read_run, read_runs
+from quicksand_analysis.runs.io import long_frame, read_run, read_runs
 from synthetic_runs import paper_like_curves, write_run
 
 

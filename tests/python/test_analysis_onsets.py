@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from quicksand_analysis.onsets import format_intervals, onset_sort_key, rf_summary
-from quicksand_analysis.smoothing import moving_average
+from quicksand_analysis.runs.onsets import format_intervals, onset_sort_key, rf_summary
+from quicksand_analysis.runs.smoothing import moving_average
 from synthetic_runs import eps_grid
 
 

@@ -4,7 +4,7 @@ import math
 
 import pandas as pd
 
-from quicksand_analysis.order_check import order_violations
+from quicksand_analysis.runs.order_check import order_violations
 
 NAN = math.nan
 

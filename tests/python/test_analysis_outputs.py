@@ -12,8 +12,8 @@ import pytest
 import synthetic_runs as S
 from quicksand_analysis.__main__ import main
 from quicksand_analysis.atomic import atomic_path
-from quicksand_analysis.figures import figure_plan
-from quicksand_analysis.io import read_runs
+from quicksand_analysis.figures.paper import figure_plan
+from quicksand_analysis.runs.io import read_runs
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CLAIMS = os.path.join(ROOT, "paper", "claims.yaml")
@@ -157,7 +157,7 @@ def test_stress_figures_get_a_zoom_panel_when_the_dense_paths_dwarf_the_loose(tm
     set) does not. (RF figures always have two: linear and log strain.)"""
     import matplotlib.pyplot as plt
 
-    from quicksand_analysis import figures
+    from quicksand_analysis.figures import paper as figures
 
     def dense_to_mpa(path, n, c):
         if n == 0.405:

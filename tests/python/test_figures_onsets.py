@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import synthetic_runs as S
-from quicksand_analysis import figures
-from quicksand_analysis.io import read_runs
-from quicksand_analysis.summary import analyze_run
+from quicksand_analysis.figures import paper as figures
+from quicksand_analysis.runs.io import read_runs
+from quicksand_analysis.runs.summary import analyze_run
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ import pytest
 
 import synthetic_runs as S
 from quicksand_analysis.__main__ import main
-from quicksand_analysis.summary import INTERVAL_COLUMNS, TABLE_COLUMNS
+from quicksand_analysis.runs.summary import INTERVAL_COLUMNS, TABLE_COLUMNS
 
 ONSET_COLUMNS_1_0 = (
     "path", "porosity", "sample", "onset_eps_dev", "crosses_RF1", "starts_below_RF1", "min_RF",

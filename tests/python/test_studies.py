@@ -1,4 +1,4 @@
-"""The studies' analysis (analysis/quicksand_analysis/study.py) on synthetic
+"""The studies' analysis (analysis/quicksand_analysis/studies/evaluate.py) on synthetic
 replicate sets with known answers: a claim holds under a condition when it
 holds in a majority of the sets (k of K), its value is the median over them;
 the rate study's convergence check compares the two slowest rates; the class
@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import synthetic_runs as S
-from quicksand_analysis.agreement import convergence_rows
-from quicksand_analysis.study import evaluate_study, matrix_rows, transition_rows
+from quicksand_analysis.studies.agreement import convergence_rows
+from quicksand_analysis.studies.evaluate import evaluate_study, matrix_rows, transition_rows
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CLAIMS = os.path.join(ROOT, "paper", "claims.yaml")

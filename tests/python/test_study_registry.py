@@ -11,9 +11,9 @@ import yaml
 
 from quicksand_analysis import claims
 from quicksand_analysis.studies import STUDIES
-from quicksand_analysis.study import evaluate_study
-from quicksand_analysis.study_figures import write_study_figures
-from quicksand_analysis.study_report import write_study_report
+from quicksand_analysis.studies.evaluate import evaluate_study
+from quicksand_analysis.figures.studies import write_study_figures
+from quicksand_analysis.reports.studies import write_study_report
 from test_studies import CLAIMS, ROOT, plan, sets  # noqa: F401  (sets: the replicate sets' fixture)
 from test_workflow import snakemake, wf  # noqa: F401  (wf: a copy of the workflow)
 
@@ -40,10 +40,10 @@ def test_every_study_is_a_workflow_target(wf):  # noqa: F811
 def test_every_study_draws_its_figures_and_writes_its_report_sections(name, sets, tmp_path):  # noqa: F811
     result = evaluate_study(plan(name, [("a", 1.0, [sets["ok1"], sets["ok2"]]),
                                         ("b", 0.5, [sets["ok3"], sets["late"]])]), CLAIMS)
-    figures = write_study_figures(result, str(tmp_path / "figures"))
+    figures = write_study_figures(STUDIES[name].figures, result, str(tmp_path / "figures"))
     assert figures and all(os.path.exists(png) for png, _ in figures)
     md = tmp_path / "report.md"
-    write_study_report(result, figures, str(md), None)
+    write_study_report(result, STUDIES[name], figures, str(md), None)
     text = md.read_text()
     assert f"Study: {name}" in text and STUDIES[name].axis in text
     for heading, _ in STUDIES[name].sections:

@@ -21,10 +21,10 @@ import pytest
 
 import synthetic_runs as S
 from quicksand_analysis.__main__ import main
-from quicksand_analysis.figures import figure_plan
-from quicksand_analysis.force_chains import (CONTACT_COLOR, SLIDING_COLOR, plan_panels,
+from quicksand_analysis.figures.paper import figure_plan
+from quicksand_analysis.figures.force_chains import (CONTACT_COLOR, SLIDING_COLOR, plan_panels,
                                              slice_view)
-from quicksand_analysis.snapshots import list_snapshots, read_snapshot
+from quicksand_analysis.runs.snapshots import list_snapshots, read_snapshot
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CLAIMS = os.path.join(ROOT, "paper", "claims.yaml")

@@ -40,10 +40,15 @@ class LoadingTest:
 
 
 def _registry():
-    from . import cyclic, drained
+    from quicksand_analysis.loading_tests import cyclic, drained
 
     return {t.name: t for t in (cyclic.TEST, drained.TEST)}
 
 
-LOADING_TESTS = _registry()
-"""name -> LoadingTest, in the reports' order."""
+def __getattr__(name):
+    """LOADING_TESTS (name -> LoadingTest, in the reports' order), built on
+    first use: the package's analysis modules import without the tests."""
+    if name == "LOADING_TESTS":
+        globals()["LOADING_TESTS"] = _registry()
+        return globals()["LOADING_TESTS"]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

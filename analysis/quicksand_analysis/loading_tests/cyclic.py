@@ -2,7 +2,7 @@
 porosity; the axial strain rate reversed at q = +-2 CSR p'_0; N_L by every
 liquefaction criterion, the CSR-N_L curves."""
 
-from . import LoadingTest
+from quicksand_analysis.loading_tests import LoadingTest
 
 PATHS = {"triaxial": "CTX", "plane_strain": "CPS"}
 
@@ -40,9 +40,9 @@ def meta(run, doc):
 def analyze(plan, settings, outdir, write_csv):
     import os
 
-    from ..cyclic import analyze_cyclic, summary_rows
-    from ..cyclic_figures import write_cyclic_figures
-    from ..io import read_run
+    from quicksand_analysis.loading_tests.cyclic_analysis import analyze_cyclic, summary_rows
+    from quicksand_analysis.figures.cyclic import write_cyclic_figures
+    from quicksand_analysis.runs.io import read_run
 
     results = [analyze_cyclic(read_run(f)) for f in plan["runs"]]
     write_csv(os.path.join(outdir, "summary.csv"), summary_rows(results))
@@ -53,13 +53,13 @@ def analyze(plan, settings, outdir, write_csv):
 
 
 def blocks(results, settings, figures):
-    from ..loading_report import cyclic_blocks
+    from quicksand_analysis.reports.loading import cyclic_blocks
 
     return cyclic_blocks(results, settings, figures)
 
 
 def _result_type():
-    from ..cyclic import CyclicRun
+    from quicksand_analysis.loading_tests.cyclic_analysis import CyclicRun
 
     return CyclicRun
 

@@ -1,7 +1,7 @@
 """Drained triaxial compression of the samples at a constant lateral stress
 (the samples' mean stress unless given), beside the undrained runs."""
 
-from . import LoadingTest
+from quicksand_analysis.loading_tests import LoadingTest
 
 PATH = "DTC"
 
@@ -44,9 +44,9 @@ def plan_extra(config, names, runs_dir):
 def analyze(plan, settings, outdir, write_csv):
     import os
 
-    from ..drained import analyze_drained
-    from ..drained_figures import write_drained_figures
-    from ..io import read_run
+    from quicksand_analysis.loading_tests.drained_analysis import analyze_drained
+    from quicksand_analysis.figures.drained import write_drained_figures
+    from quicksand_analysis.runs.io import read_run
 
     results = [analyze_drained(read_run(f)) for f in plan["runs"]]
     figures = write_drained_figures(results, plan.get("undrained", []), os.path.join(outdir, "figures"))
@@ -54,13 +54,13 @@ def analyze(plan, settings, outdir, write_csv):
 
 
 def blocks(results, settings, figures):
-    from ..loading_report import drained_blocks
+    from quicksand_analysis.reports.loading import drained_blocks
 
     return drained_blocks(results, settings, figures)
 
 
 def _result_type():
-    from ..drained import DrainedRun
+    from quicksand_analysis.loading_tests.drained_analysis import DrainedRun
 
     return DrainedRun
 

@@ -40,11 +40,16 @@ class Study:
 
 
 def _registry():
-    from . import preparation, rate, replicates, sweep, tangential, timestep
+    from quicksand_analysis.studies import preparation, rate, replicates, sweep, tangential, timestep
 
     return {s.name: s for s in (rate.STUDY, replicates.STUDY, tangential.STUDY, preparation.STUDY,
                                 timestep.STUDY, sweep.STUDY)}
 
 
-STUDIES = _registry()
-"""name -> Study, in the reports' order."""
+def __getattr__(name):
+    """STUDIES (name -> Study, in the reports' order), built on first use: the
+    package's own modules (evaluate, agreement) import without the studies."""
+    if name == "STUDIES":
+        globals()["STUDIES"] = _registry()
+        return globals()["STUDIES"]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

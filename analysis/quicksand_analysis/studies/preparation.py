@@ -1,7 +1,7 @@
 """The preparation study: the claims for each preparation protocol at the
 same target porosities, and the samples' structure at the start of shear."""
 
-from . import Study
+from quicksand_analysis.studies import Study
 
 
 def conditions(config, names):
@@ -16,7 +16,7 @@ def conditions(config, names):
 
 
 def figures(result):
-    from ..study_figures import preparation_structure, side_by_side
+    from quicksand_analysis.figures.studies import preparation_structure, side_by_side
 
     figs = side_by_side(result, "preparation")
     figs.update(preparation_structure(result))
@@ -24,13 +24,13 @@ def figures(result):
 
 
 def tables(result):
-    from ..study import transition_rows
+    from quicksand_analysis.studies.evaluate import transition_rows
 
     return {"transitions.csv": transition_rows(result)}
 
 
 def _transitions(result):
-    from ..study_report import transition_blocks
+    from quicksand_analysis.reports.studies import transition_blocks
 
     return transition_blocks(result)
 

@@ -2,7 +2,7 @@
 replicate sets; whether the two slowest rates that decide each quantity
 agree within the sets' scatter, and the claims at the converged rate."""
 
-from . import Study
+from quicksand_analysis.studies import Study
 
 
 def conditions(config, names):
@@ -21,8 +21,9 @@ def conditions(config, names):
 
 
 def figures(result):
-    from ..study import SMALL_STRAIN
-    from ..study_figures import KPA, against_inertial, small_strain_by_condition, stress_paths_by_condition
+    from quicksand_analysis.studies.evaluate import SMALL_STRAIN
+    from quicksand_analysis.figures.studies import (KPA, against_inertial,
+                                                   small_strain_by_condition, stress_paths_by_condition)
 
     figs = stress_paths_by_condition(result, "rate")
     figs["rate_onset_vs_inertial"] = against_inertial(
@@ -40,26 +41,26 @@ def figures(result):
 
 
 def tables(result):
-    from ..agreement import convergence_rows
-    from ..study import transition_rows
+    from quicksand_analysis.studies.agreement import convergence_rows
+    from quicksand_analysis.studies.evaluate import transition_rows
 
     return {"convergence.csv": convergence_rows(result), "transitions.csv": transition_rows(result)}
 
 
 def _convergence(result):
-    from ..study_report import convergence_blocks
+    from quicksand_analysis.reports.studies import convergence_blocks
 
     return convergence_blocks(result)
 
 
 def _transitions(result):
-    from ..study_report import transition_blocks
+    from quicksand_analysis.reports.studies import transition_blocks
 
     return transition_blocks(result)
 
 
 def extra_column(result):
-    from ..agreement import CONVERGED, converged_column
+    from quicksand_analysis.studies.agreement import CONVERGED, converged_column
 
     return CONVERGED, "at the converged rate", converged_column(result)
 

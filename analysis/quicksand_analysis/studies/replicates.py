@@ -2,7 +2,7 @@
 gas seeds, each calibrated to the target), each set on its own and all of
 them together: a claim holds when it holds in k of K sets."""
 
-from . import Study
+from quicksand_analysis.studies import Study
 
 
 def conditions(config, names):
@@ -15,7 +15,7 @@ def conditions(config, names):
 
 
 def figures(result):
-    from ..study_figures import replicate_bands
+    from quicksand_analysis.figures.studies import replicate_bands
 
     return replicate_bands(result)
 

@@ -13,7 +13,7 @@ its own, calibrated to the same porosities from the same gas seeds; one
 that changes only the shear runs (a key under ``shear``, merged into the run
 JSONs alone, e.g. ``shear.material.friction``) the base samples."""
 
-from . import Study
+from quicksand_analysis.studies import Study
 
 BASE = "base"
 
@@ -39,19 +39,19 @@ def conditions(config, names):
 
 
 def figures(result):
-    from ..study_figures import side_by_side
+    from quicksand_analysis.figures.studies import side_by_side
 
     return side_by_side(result, "sweep")
 
 
 def tables(result):
-    from ..agreement import against_first_rows
+    from quicksand_analysis.studies.agreement import against_first_rows
 
     return {"agreement.csv": against_first_rows(result, "agreement")}
 
 
 def _agreement(result):
-    from ..study_report import against_first_blocks
+    from quicksand_analysis.reports.studies import against_first_blocks
 
     return against_first_blocks(result, "agreement", "Each value", "values")
 

@@ -1,6 +1,6 @@
 """The contact-law study: the claims with each tangential law, on the same samples."""
 
-from . import Study
+from quicksand_analysis.studies import Study
 
 
 def conditions(config, names):
@@ -17,7 +17,7 @@ def conditions(config, names):
 
 
 def figures(result):
-    from ..study_figures import side_by_side
+    from quicksand_analysis.figures.studies import side_by_side
 
     return side_by_side(result, "tangential")
 

@@ -3,7 +3,7 @@ step (engine timestep objects), each against the first listed."""
 
 import json
 
-from . import Study
+from quicksand_analysis.studies import Study
 
 
 def conditions(config, names):
@@ -25,7 +25,7 @@ def conditions(config, names):
 
 
 def figures(result):
-    from ..study_figures import side_by_side, small_strain_by_condition, timestep_over_run
+    from quicksand_analysis.figures.studies import side_by_side, small_strain_by_condition, timestep_over_run
 
     figs = side_by_side(result, "timestep")
     figs.update(small_strain_by_condition(result, "timestep"))
@@ -34,13 +34,13 @@ def figures(result):
 
 
 def tables(result):
-    from ..agreement import against_first_rows
+    from quicksand_analysis.studies.agreement import against_first_rows
 
     return {"agreement.csv": against_first_rows(result, "agreement")}
 
 
 def _agreement(result):
-    from ..study_report import against_first_blocks
+    from quicksand_analysis.reports.studies import against_first_blocks
 
     return against_first_blocks(result, "agreement", "Each time step", "time steps")
 

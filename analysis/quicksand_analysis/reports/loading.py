@@ -21,10 +21,10 @@ import os
 
 import numpy as np
 
-from .atomic import write_text
-from .cyclic import CRITERIA, SAME_CYCLE, summary_rows
-from .errors import AnalysisError
-from .report import render_html, render_markdown
+from quicksand_analysis.atomic import write_text
+from quicksand_analysis.loading_tests.cyclic_analysis import CRITERIA, SAME_CYCLE, summary_rows
+from quicksand_analysis.errors import AnalysisError
+from quicksand_analysis.reports.paper import render_html, render_markdown
 
 KPA = 1e-3
 
@@ -176,24 +176,21 @@ def save_loading_result(test, settings, results, figures, file):
     write_text(file, json.dumps(doc, indent=1, default=float) + "\n")
 
 
-def load_loading_result(file):
-    """(test, blocks) of a saved cyclic or drained result (figures beside it)."""
+def load_loading_result(file, tests):
+    """(test, blocks) of a saved loading test's result (figures beside it);
+    `tests`: name -> loading_tests.LoadingTest."""
     try:
         with open(file, encoding="utf-8") as fh:
             d = json.load(fh)
     except FileNotFoundError:
         raise AnalysisError(f"{file}: no such file (run the test first)") from None
-    from .loading_tests import LOADING_TESTS
-
-    test = LOADING_TESTS[d["test"]]
+    test = tests[d["test"]]
     fig_dir = os.path.join(os.path.dirname(file), "figures")
     figures = [(os.path.join(fig_dir, name), caption) for name, caption in d["figures"]]
     return d["test"], test.blocks([test.result_type(**r) for r in d["runs"]], d["settings"], figures)
 
 
-def write_loading_report(test, blocks, md, html):
-    from .loading_tests import LOADING_TESTS
-
-    blocks = [("h1", LOADING_TESTS[test].title)] + blocks
+def write_loading_report(title, blocks, md, html):
+    blocks = [("h1", title)] + blocks
     write_text(md, render_markdown(blocks, os.path.dirname(os.path.abspath(md))))
     write_text(html, render_html(blocks))

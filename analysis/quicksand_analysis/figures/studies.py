@@ -26,10 +26,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .figures import STYLE, save_figure, porosity_colors  # noqa: E402
-from .io import path_sort_key, porosity_label, read_run  # noqa: E402
-from .study import group_runs  # noqa: E402
-from .studies import STUDIES  # noqa: E402
+from quicksand_analysis.figures.paper import STYLE, save_figure, porosity_colors  # noqa: E402
+from quicksand_analysis.runs.io import path_sort_key, porosity_label, read_run  # noqa: E402
+from quicksand_analysis.studies.evaluate import group_runs  # noqa: E402
 
 KPA = 1e-3
 LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1)))
@@ -261,12 +260,13 @@ def preparation_structure(result):
     return {"preparation_structure": fig}
 
 
-def write_study_figures(result, outdir):
-    """Draw and save the study's figures; [(png path, caption)]."""
+def write_study_figures(draw, result, outdir):
+    """Draw (`draw`: the study's figures, result -> {stem: figure}) and save
+    the study's figures; [(png path, caption)]."""
     os.makedirs(outdir, exist_ok=True)
     out = []
     with plt.rc_context(STYLE):
-        for stem, fig in STUDIES[result.study].figures(result).items():
+        for stem, fig in draw(result).items():
             title = fig._suptitle.get_text() if fig._suptitle is not None else stem
             save_figure(fig, outdir, stem)
             out.append((os.path.join(outdir, f"{stem}.png"), title))

@@ -10,8 +10,8 @@ Runs of equal porosity are not compared.
 
 import math
 
-from .io import path_sort_key
-from .onsets import onset_sort_key
+from quicksand_analysis.runs.io import path_sort_key
+from quicksand_analysis.runs.onsets import onset_sort_key
 
 
 def _fmt(onset):

@@ -27,7 +27,7 @@ import dataclasses
 
 import numpy as np
 
-from .smoothing import DEFAULT_WINDOW, moving_average
+from quicksand_analysis.runs.smoothing import DEFAULT_WINDOW, moving_average
 
 PEAK_DROP_MIN = 0.20
 PEAK_MIN_REL_P0 = 0.05

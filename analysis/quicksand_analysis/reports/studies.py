@@ -10,13 +10,12 @@ import json
 import math
 import os
 
-from .atomic import write_text
-from .claims import DECIDING
-from .errors import AnalysisError
-from .report import render_html, render_markdown
-from .agreement import CONVERGED, against_first_rows, convergence_rows
-from .studies import STUDIES
-from .study import ClaimCell, RunNumbers, StudyResult, summary_rows, transition_rows
+from quicksand_analysis.atomic import write_text
+from quicksand_analysis.claims import DECIDING
+from quicksand_analysis.errors import AnalysisError
+from quicksand_analysis.reports.paper import render_html, render_markdown
+from quicksand_analysis.studies.agreement import CONVERGED, against_first_rows, convergence_rows
+from quicksand_analysis.studies.evaluate import ClaimCell, RunNumbers, StudyResult, summary_rows, transition_rows
 
 PAPER_TRANSITIONS = (
     "The paper: liquefaction for n >= 0.414 and temporary liquefaction for n <= 0.411 on both paths "
@@ -72,19 +71,20 @@ def _cell(c):
 # ------------------------------------------------------------------ blocks
 
 
-def extra_column(result):
-    """(key, label, [ClaimCell]) of the study's extra matrix column, or None."""
-    study = STUDIES.get(result.study)
+def extra_column(result, study):
+    """(key, label, [ClaimCell]) of the study's extra matrix column, or None
+    (`study`: the result's studies.Study, or None)."""
     return study.extra_column(result) if study is not None and study.extra_column is not None else None
 
 
-def matrix_blocks(results):
+def matrix_blocks(results, studies):
     """Claims x conditions over one or several studies (with a study's extra
-    column, e.g. the rate study's at the converged rate)."""
+    column, e.g. the rate study's at the converged rate; `studies`: name ->
+    studies.Study)."""
     columns, cells = [], {}
     for r in results:
         columns += [(r, c) for c in r.conditions]
-        extra = extra_column(r)
+        extra = extra_column(r, studies.get(r.study))
         if extra:
             key, label, extra_cells = extra
             columns.append((r, {"key": key, "label": label}))
@@ -211,7 +211,7 @@ def convergence_blocks(result):
             if c.get("eps_dev_end") is None]
     slowest = full[0] if full else slowest
     if base and base[0]["key"] != slowest:
-        from .study import group_runs, majority_class
+        from quicksand_analysis.studies.evaluate import group_runs, majority_class
         groups = group_runs(result)
         notes = []
         for (cond, path, n), runs in groups.items():
@@ -237,36 +237,37 @@ def transition_blocks(result):
                   + PAPER_TRANSITIONS)]
 
 
-def study_blocks(result, figures):
+def study_blocks(result, study, figures):
+    """The report of one study (`study`: its studies.Study)."""
     blocks = [("h2", f"Study: {result.study}"),
-              ("p", f"Varied: {STUDIES[result.study].axis if result.study in STUDIES else result.study}. "
-                    "Conditions: "
+              ("p", f"Varied: {study.axis}. Conditions: "
                     + ", ".join(c["label"] for c in result.conditions) + "; "
                     f"{len(result.runs)} runs.")]
-    blocks += [("h3", "Which claims hold, under what")] + matrix_blocks([result])
+    blocks += [("h3", "Which claims hold, under what")] + matrix_blocks([result], {study.name: study})
     blocks += [("h3", "Runs by condition")] + summary_blocks(result)
-    for heading, section in STUDIES[result.study].sections if result.study in STUDIES else ():
+    for heading, section in study.sections:
         blocks += [("h3", heading)] + section(result)
     blocks += [("figure", png, caption) for png, caption in figures]
     return blocks
 
 
-def write_study_report(result, figures, md, html):
-    blocks = [("h1", f"quicksand study: {result.study}")] + study_blocks(result, figures)
+def write_study_report(result, study, figures, md, html):
+    blocks = [("h1", f"quicksand study: {result.study}")] + study_blocks(result, study, figures)
     _write(blocks, md, html)
 
 
-def write_combined_report(results, figures_by_study, md, html, beyond=()):
-    """All studies: the matrix over every condition first, then each study,
-    then the tests beyond the paper (their report blocks)."""
-    results = sorted(results, key=lambda r: list(STUDIES).index(r.study) if r.study in STUDIES else 99)
+def write_combined_report(results, studies, figures_by_study, md, html, beyond=()):
+    """All studies (`studies`: name -> studies.Study, in the reports' order):
+    the matrix over every condition first, then each study, then the tests
+    beyond the paper (their report blocks)."""
+    results = sorted(results, key=lambda r: list(studies).index(r.study))
     blocks = [("h1", "Which of Gong (2015)'s claims hold, and under what"),
               ("p", "Every claim of paper/claims.yaml checked under every condition of every study "
                     "(each study varies the base experiment along one axis)."),
-              ("h2", "Which claims hold, under what")] + matrix_blocks(results)
+              ("h2", "Which claims hold, under what")] + matrix_blocks(results, studies)
     blocks += [("h2", "Claims that fail under every condition")] + failing_everywhere_blocks(results)
     for r in results:
-        blocks += study_blocks(r, figures_by_study.get(r.study, []))
+        blocks += study_blocks(r, studies[r.study], figures_by_study.get(r.study, []))
     if beyond:
         blocks += [("h1", "Beyond the paper: cyclic and drained loading")] + list(beyond)
     _write(blocks, md, html)

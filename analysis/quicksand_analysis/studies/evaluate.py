@@ -22,11 +22,11 @@ import math
 
 import numpy as np
 
-from .claims import DECIDING, evaluate_claims, same_porosity
-from .errors import AnalysisError
-from .io import path_sort_key, read_runs
-from .smoothing import DEFAULT_WINDOW
-from .summary import analyze_runs
+from quicksand_analysis.claims import DECIDING, evaluate_claims, same_porosity
+from quicksand_analysis.errors import AnalysisError
+from quicksand_analysis.runs.io import path_sort_key, read_runs
+from quicksand_analysis.runs.smoothing import DEFAULT_WINDOW
+from quicksand_analysis.runs.summary import analyze_runs
 
 CLASS_ORDER = ("liquefaction", "strain softening", "temporary liquefaction", "no flow")
 """From the most to the least liquefiable (transitions are read in this order)."""
@@ -128,7 +128,7 @@ def _at(x, y, x0):
 
 def _rattlers(run):
     """Fraction of particles with fewer than two contacts in the run's first snapshot."""
-    from .snapshots import list_snapshots, read_snapshot
+    from quicksand_analysis.runs.snapshots import list_snapshots, read_snapshot
 
     snaps = list_snapshots(run.meta.file)
     if not snaps or snaps[0].eps_dev > 0:

@@ -20,9 +20,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .cyclic import cycle_coordinate, signed_q  # noqa: E402
-from .figures import STYLE, save_figure, porosity_colors  # noqa: E402
-from .io import porosity_label, read_run  # noqa: E402
+from quicksand_analysis.loading_tests.cyclic_analysis import cycle_coordinate, signed_q  # noqa: E402
+from quicksand_analysis.figures.paper import STYLE, save_figure, porosity_colors  # noqa: E402
+from quicksand_analysis.runs.io import porosity_label, read_run  # noqa: E402
 
 KPA = 1e-3
 CRITERION_LABELS = {"strain": "double-amplitude axial strain {}", "p": "p' below {} of p'_0"}

@@ -9,8 +9,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .figures import STYLE, save_figure, porosity_colors  # noqa: E402
-from .io import porosity_label, read_run  # noqa: E402
+from quicksand_analysis.figures.paper import STYLE, save_figure, porosity_colors  # noqa: E402
+from quicksand_analysis.runs.io import porosity_label, read_run  # noqa: E402
 
 KPA = 1e-3
 

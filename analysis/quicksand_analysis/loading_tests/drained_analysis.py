@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from .errors import AnalysisError
+from quicksand_analysis.errors import AnalysisError
 
 END_FRACTION = 0.1
 """The last fraction of the axial strain over which end values are averaged."""

@@ -12,10 +12,10 @@ import math
 import numpy as np
 import pandas as pd
 
-from .classify import Classification, classify
-from .errors import AnalysisError
-from .onsets import RFSummary, format_intervals, rf_summary
-from .smoothing import DEFAULT_WINDOW, moving_average
+from quicksand_analysis.runs.classify import Classification, classify
+from quicksand_analysis.errors import AnalysisError
+from quicksand_analysis.runs.onsets import RFSummary, format_intervals, rf_summary
+from quicksand_analysis.runs.smoothing import DEFAULT_WINDOW, moving_average
 
 TABLE_COLUMNS = (
     "path", "porosity", "sample", "onset_eps_dev", "crosses_RF1", "starts_below_RF1", "min_RF",

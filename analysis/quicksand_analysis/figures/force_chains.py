@@ -29,11 +29,11 @@ from matplotlib.collections import LineCollection, PatchCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
-from .atomic import atomic_path  # noqa: E402
-from .errors import AnalysisError  # noqa: E402
-from .io import porosity_label  # noqa: E402
-from .smoothing import DEFAULT_WINDOW  # noqa: E402
-from .snapshots import (STATE_LABELS, list_snapshots, read_snapshot,  # noqa: E402
+from quicksand_analysis.atomic import atomic_path  # noqa: E402
+from quicksand_analysis.errors import AnalysisError  # noqa: E402
+from quicksand_analysis.runs.io import porosity_label  # noqa: E402
+from quicksand_analysis.runs.smoothing import DEFAULT_WINDOW  # noqa: E402
+from quicksand_analysis.runs.snapshots import (STATE_LABELS, list_snapshots, read_snapshot,  # noqa: E402
                         rf_minimum, select_snapshot)
 
 AXES = {"x": 0, "y": 1, "z": 2}
@@ -195,7 +195,7 @@ def render_force_chains(run_file, out_png, selections=(("state", "start"), ("sta
     run_file = os.fspath(run_file)
     panels = plan_panels(run_file, list(selections), rf_min, window)
     if meta is None:
-        from .io import read_run
+        from quicksand_analysis.runs.io import read_run
         meta = read_run(run_file).meta
     views = [(label, slice_view(read_snapshot(info), axis, width)) for label, info in panels]
     n = len(views)

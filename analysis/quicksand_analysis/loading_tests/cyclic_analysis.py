@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from .errors import AnalysisError
+from quicksand_analysis.errors import AnalysisError
 
 RF_WINDOW = 5
 """Outputs in the moving average of RF for the rf criterion."""

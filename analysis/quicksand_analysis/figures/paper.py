@@ -40,10 +40,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .atomic import atomic_path, write_text  # noqa: E402
-from .io import path_sort_key, porosity_label  # noqa: E402
-from .onsets import RF_THRESHOLD  # noqa: E402
-from .smoothing import DEFAULT_WINDOW  # noqa: E402
+from quicksand_analysis.atomic import atomic_path, write_text  # noqa: E402
+from quicksand_analysis.runs.io import path_sort_key, porosity_label  # noqa: E402
+from quicksand_analysis.runs.onsets import RF_THRESHOLD  # noqa: E402
+from quicksand_analysis.runs.smoothing import DEFAULT_WINDOW  # noqa: E402
 
 KPA = 1e-3
 FORMATS = ("png", "pdf")
@@ -131,7 +131,7 @@ def path_styles(paths):
 
 def rf_onset(run, window=DEFAULT_WINDOW):
     """A run's RF < 1 onset (eps_dev), as the onset table has it; None if none."""
-    from .summary import analyze_run
+    from quicksand_analysis.runs.summary import analyze_run
 
     try:
         return analyze_run(run, window).rf.onset_eps_dev

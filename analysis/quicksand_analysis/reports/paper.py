@@ -9,15 +9,15 @@ import base64
 import html
 import os
 
-from . import __version__
-from .atomic import write_text
-from .classify import THRESHOLDS
-from .errors import AnalysisError
-from .figures import figure_plan
-from .io import path_sort_key, porosity_label
-from .onsets import RF_THRESHOLD, format_intervals
-from .order_check import order_summary, order_violations
-from .summary import analysis_table
+from quicksand_analysis import __version__
+from quicksand_analysis.atomic import write_text
+from quicksand_analysis.runs.classify import THRESHOLDS
+from quicksand_analysis.errors import AnalysisError
+from quicksand_analysis.figures.paper import figure_plan
+from quicksand_analysis.runs.io import path_sort_key, porosity_label
+from quicksand_analysis.runs.onsets import RF_THRESHOLD, format_intervals
+from quicksand_analysis.runs.order_check import order_summary, order_violations
+from quicksand_analysis.runs.summary import analysis_table
 
 TITLE = ("Reproduction report: Gong (2015), DEM Simulations of Granular Soils under "
          "Undrained Triaxial Compression and Plane Strain")
@@ -75,9 +75,9 @@ def force_chain_blocks(analyses, out_dir):
     the RF minimum of the smoothed series (as in the tables) / end. Runs
     without snapshots are listed in a note; nothing is drawn then.
     """
-    from .force_chains import DEFAULT_AXIS, DEFAULT_WIDTH, LW_MEAN, render_force_chains
-    from .figures import safe_name
-    from .snapshots import list_snapshots
+    from quicksand_analysis.figures.force_chains import DEFAULT_AXIS, DEFAULT_WIDTH, LW_MEAN, render_force_chains
+    from quicksand_analysis.figures.paper import safe_name
+    from quicksand_analysis.runs.snapshots import list_snapshots
 
     blocks = [("h2", "Force chains"), ("p",
         "Contacts in a slab normal to "

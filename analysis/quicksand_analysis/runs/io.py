@@ -24,7 +24,7 @@ import re
 import numpy as np
 import pandas as pd
 
-from .errors import AnalysisError
+from quicksand_analysis.errors import AnalysisError
 
 REQUIRED_SERIES = ("step", "time", "strain", "stress", "p", "q", "eps_dev",
                    "f_sliding", "RF", "Z")

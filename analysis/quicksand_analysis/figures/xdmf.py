@@ -32,10 +32,10 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from . import __version__
-from .atomic import atomic_path, write_text
-from .errors import AnalysisError
-from .snapshots import list_snapshots, read_snapshot
+from quicksand_analysis import __version__
+from quicksand_analysis.atomic import atomic_path, write_text
+from quicksand_analysis.errors import AnalysisError
+from quicksand_analysis.runs.snapshots import list_snapshots, read_snapshot
 
 TIME_KEYS = ("eps_dev", "time")
 COMPANION_SUFFIX = ".contacts.h5"

@@ -25,7 +25,8 @@ import math
 
 import numpy as np
 
-from .study import SMALL_STRAIN, ClaimCell, derived_matrix_rows, group_runs, majority_class
+from quicksand_analysis.studies.evaluate import (SMALL_STRAIN, ClaimCell,
+                                                derived_matrix_rows, group_runs, majority_class)
 
 FLOORS = {"onset": 0.25, "peak_q": 0.15, "min_rf_eps_dev": 0.02, "min_rf": 0.02, "f_small": 0.02}
 """Default floors (onset, peak_q relative; the others absolute)."""

@@ -20,7 +20,7 @@ import re
 
 import numpy as np
 
-from .errors import AnalysisError
+from quicksand_analysis.errors import AnalysisError
 
 GROUP = "snapshots"
 NAME_PATTERN = re.compile(r"^\d{5}$")
@@ -206,8 +206,8 @@ def select_snapshot(infos, number=None, state=None, rf_min_eps_dev=None):
 
 def rf_minimum(file, window):
     """(eps_dev, RF) of the minimum of the run's smoothed RF series (as in the report)."""
-    from .io import read_run
-    from .summary import analyze_run
+    from quicksand_analysis.runs.io import read_run
+    from quicksand_analysis.runs.summary import analyze_run
 
     rf = analyze_run(read_run(file), window).rf
     return rf.min_RF_eps_dev, rf.min_RF

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .smoothing import DEFAULT_WINDOW, moving_average
+from quicksand_analysis.runs.smoothing import DEFAULT_WINDOW, moving_average
 
 RF_THRESHOLD = 1.0
 """Solid-like (RF >= 1) / liquid-like (RF < 1) boundary."""

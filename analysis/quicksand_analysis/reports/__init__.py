@@ -1,0 +1,1 @@
+"""Reports rendered from blocks (Markdown and HTML): the base report, the studies', the loading tests'."""
