@@ -150,3 +150,26 @@ def test_an_onset_after_the_stop_differs_when_even_the_stop_is_later_than_allowe
         ("x0.01", 0.01, [prefixes["ok1_to0.003"]], 0.003)]), CLAIMS)
     (r,) = rows_for(convergence_rows(same), "UTC", 0.419, "RF < 1 onset")
     assert r["converged"] is True
+
+
+def test_onsets_closer_than_the_output_spacing_agree():
+    import dataclasses
+    import math
+
+    from quicksand_analysis.studies.agreement import FLOORS, compare
+
+    @dataclasses.dataclass
+    class Run:
+        onset: float
+        horizon: float = math.inf
+
+        def decided(self, key):
+            return True
+
+    # RF < 1 from the first outputs in both (4.5e-7 against 1.3e-7: 3.5 times
+    # apart, both inside the first 1e-5 of strain): the same answer.
+    agree, *_, allowed = compare([Run(4.5e-7)], [Run(1.3e-7)], "onset", True, 0.25, FLOORS["onset_resolution"])
+    assert agree and allowed == FLOORS["onset_resolution"]
+    # Beyond it the relative floor decides again.
+    agree, *_ = compare([Run(4.5e-5)], [Run(1.3e-5)], "onset", True, 0.25, FLOORS["onset_resolution"])
+    assert not agree

@@ -28,8 +28,11 @@ import numpy as np
 from quicksand_analysis.studies.evaluate import (SMALL_STRAIN, ClaimCell,
                                                 derived_matrix_rows, group_runs, majority_class)
 
-FLOORS = {"onset": 0.25, "peak_q": 0.15, "min_rf_eps_dev": 0.02, "min_rf": 0.02, "f_small": 0.02}
-"""Default floors (onset, peak_q relative; the others absolute)."""
+FLOORS = {"onset": 0.25, "peak_q": 0.15, "min_rf_eps_dev": 0.02, "min_rf": 0.02, "f_small": 0.02,
+          "onset_resolution": 1e-5}
+"""Default floors (onset, peak_q relative; the others absolute). Two onsets
+closer than onset_resolution (the runs' finest output spacing in eps_dev,
+the default config's) cannot be told apart: RF < 1 from the first outputs."""
 
 QUANTITIES = (
     # key, label, relative floor?, scale for the table
@@ -61,16 +64,16 @@ def _onset_bounds(runs):
             if math.isfinite(r.onset) or math.isfinite(r.horizon)]
 
 
-def compare(a_runs, b_runs, key, relative, floor):
-    """(agree, median a, median b, scatter, allowed) for one quantity; agree
-    None when a run stopped early leaves it undecided."""
+def compare(a_runs, b_runs, key, relative, floor, least=0.0):
+    """(agree, median a, median b, scatter, allowed) for one quantity (allowed
+    at least `least`); agree None when a run stopped early leaves it undecided."""
     if key == "onset" and (_censored(a_runs) or _censored(b_runs)):
         a, b = _onset_bounds(a_runs), _onset_bounds(b_runs)
         if not a or not b:
             return None, math.nan, math.nan, 0.0, 0.0
         ma, mb = float(np.median(a)), float(np.median(b))
         scatter = max(_spread(a), _spread(b))
-        allowed = max(scatter, floor * max(abs(ma), abs(mb)) if relative else floor)
+        allowed = max(scatter, floor * max(abs(ma), abs(mb)) if relative else floor, least)
         # A censored side's median is a lower bound: only "later by more than allowed" is certain.
         later_is_censored = (ma > mb and _censored(a_runs)) or (mb > ma and _censored(b_runs))
         certain = later_is_censored and not (_censored(a_runs) and _censored(b_runs))
@@ -88,7 +91,7 @@ def compare(a_runs, b_runs, key, relative, floor):
         return False, math.nan, math.nan, 0.0, 0.0
     ma, mb = float(np.median(a)), float(np.median(b))
     scatter = max(_spread(a), _spread(b))
-    base = floor * max(abs(ma), abs(mb)) if relative else floor
+    base = max(floor * max(abs(ma), abs(mb)) if relative else floor, least)
     allowed = max(scatter, base)
     return abs(ma - mb) <= allowed, ma, mb, scatter, allowed
 
@@ -115,11 +118,14 @@ def quantity_row(ref_runs, runs, key, floors):
                 "basis": "the same majority class, or one the other's sets also give" if decided
                 else "undecided: a run stops before the strains the class needs"}
     _, label, relative, scale = next(q for q in QUANTITIES if q[0] == key)
-    agree, ma, mb, scatter, allowed = compare(ref_runs, runs, key, relative, floors[key])
+    least = floors["onset_resolution"] if key == "onset" else 0.0
+    agree, ma, mb, scatter, allowed = compare(ref_runs, runs, key, relative, floors[key], least)
     if agree is None:
         basis = "undecided: a run stops before it"
     elif scatter >= allowed > 0:
         basis = "the replicates' scatter"
+    elif least > 0 and allowed == least:
+        basis = f"the onset resolution {least:g}"
     else:
         basis = f"the floor {floors[key]:g}{' (relative)' if relative else ''}" + \
             (" (one set: no scatter)" if sets < 2 else "")
