@@ -8,29 +8,27 @@ PATHS = {"triaxial": "CTX", "plane_strain": "CPS"}
 
 
 def _settings(config):
-    return config.get("cyclic") or {}
+    """config.cyclic, its defaults filled in from the workflow's schema (the one place they live)."""
+    return config["cyclic"]
 
 
 def runs(config, names):
     c = _settings(config)
-    path = PATHS[c.get("path", "triaxial")]
-    return [names.RunSpec(path, names.SampleSpec(float(p), replicate=k), csr=float(csr))
-            for p in c.get("porosities", []) for k in range(1, int(c.get("replicates", 1)) + 1)
-            for csr in c.get("csr", [])]
+    return [names.RunSpec(PATHS[c["path"]], names.SampleSpec(float(p), replicate=k), csr=float(csr))
+            for p in c["porosities"] for k in range(1, int(c["replicates"]) + 1) for csr in c["csr"]]
 
 
 def loading(config, run):
     c = _settings(config)
-    liquefaction = {"double_amplitude": 0.05, "p_ratio": 0.05, **(c.get("liquefaction") or {})}
     path = next(k for k, v in PATHS.items() if v == run.path)
-    control = {"type": "cyclic_undrained", "csr": run.csr, "rate": float(c.get("rate", 1e-5)), "path": path,
-               "max_cycles": int(c.get("max_cycles", 30)), "liquefaction": {**liquefaction, "end": "all"}}
-    return {"control": control, "stop": {}, "output": {"every_steps": int(c.get("every_steps", 50))}}
+    control = {"type": "cyclic_undrained", "csr": run.csr, "rate": float(c["rate"]), "path": path,
+               "max_cycles": int(c["max_cycles"]), "liquefaction": {**c["liquefaction"], "end": "all"}}
+    return {"control": control, "stop": {}, "output": {"every_steps": int(c["every_steps"])}}
 
 
 def describe(config, run):
     c = _settings(config)
-    return f"cyclic undrained {c.get('path', 'triaxial')} at CSR {run.csr:g}, up to {c.get('max_cycles', 30)} cycles"
+    return f"cyclic undrained {c['path']} at CSR {run.csr:g}, up to {c['max_cycles']} cycles"
 
 
 def meta(run, doc):
@@ -46,9 +44,9 @@ def analyze(plan, settings, outdir, write_csv):
 
     results = [analyze_cyclic(read_run(f)) for f in plan["runs"]]
     write_csv(os.path.join(outdir, "summary.csv"), summary_rows(results))
-    liquefaction = settings.get("liquefaction") or {}
-    figures = write_cyclic_figures(results, float(liquefaction.get("double_amplitude", 0.05)),
-                                   float(liquefaction.get("p_ratio", 0.05)), os.path.join(outdir, "figures"))
+    liquefaction = settings["liquefaction"]
+    figures = write_cyclic_figures(results, float(liquefaction["double_amplitude"]), float(liquefaction["p_ratio"]),
+                                   os.path.join(outdir, "figures"))
     return results, figures
 
 

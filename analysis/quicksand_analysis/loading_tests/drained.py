@@ -7,27 +7,28 @@ PATH = "DTC"
 
 
 def _settings(config):
-    return config.get("drained") or {}
+    """config.drained, its defaults filled in from the workflow's schema (the one place they live)."""
+    return config["drained"]
 
 
 def runs(config, names):
     d = _settings(config)
-    lateral = d.get("lateral_stress")
+    lateral = d["lateral_stress"]
     lateral = None if lateral is None or float(lateral) == float(config["mean_stress"]) else float(lateral)
     return [names.RunSpec(PATH, names.SampleSpec(float(p), replicate=k), lateral_stress=lateral)
-            for p in d.get("porosities", []) for k in range(1, int(d.get("replicates", 1)) + 1)]
+            for p in d["porosities"] for k in range(1, int(d["replicates"]) + 1)]
 
 
 def loading(config, run):
     d = _settings(config)
     lateral = run.lateral_stress if run.lateral_stress is not None else float(config["mean_stress"])
-    control = {"type": "drained", "lateral_stress": lateral, "axial_rate": float(d.get("axial_rate", 1e-4)),
-               "axial_strain": float(d.get("axial_strain", 0.2))}
-    return {"control": control, "stop": {}, "output": {"every_steps": int(d.get("every_steps", 100))}}
+    control = {"type": "drained", "lateral_stress": lateral, "axial_rate": float(d["axial_rate"]),
+               "axial_strain": float(d["axial_strain"])}
+    return {"control": control, "stop": {}, "output": {"every_steps": int(d["every_steps"])}}
 
 
 def describe(config, run):
-    return f"drained triaxial to axial strain {float(_settings(config).get('axial_strain', 0.2)):g}"
+    return f"drained triaxial to axial strain {float(_settings(config)['axial_strain']):g}"
 
 
 def meta(run, doc):
