@@ -15,7 +15,22 @@ namespace {
 
 struct Entry {
   std::string name, description;
+  std::vector<std::string> rate_keys = {};  // a loading's strain-rate keys (others: none)
 };
+
+std::vector<std::string> split_keys(const char* list) {
+  std::vector<std::string> out;
+  std::string key;
+  for (const char* c = list;; ++c) {
+    if (*c == ',' || *c == '\0') {
+      if (!key.empty()) out.push_back(key);
+      key.clear();
+      if (*c == '\0') return out;
+    } else if (*c != ' ') {
+      key += *c;
+    }
+  }
+}
 
 template <class... Laws>
 std::vector<Entry> entries(LawList<Laws...>) {
@@ -31,7 +46,7 @@ struct Kind {
 
 std::vector<Kind> kinds() {
   std::vector<Entry> loadings;
-  for (const auto& [name, description] : LoadingSpec::registered()) loadings.push_back({name, description});
+  for (const auto& l : LoadingSpec::registered()) loadings.push_back({l.name, l.description, split_keys(l.rate_keys)});
   std::vector<Entry> measurements;
   for (const auto& [name, description] : registered_measurements()) measurements.push_back({name, description});
   return {{"contact.normal", "normal laws", entries(NormalLaws{})},
@@ -48,7 +63,11 @@ int models_command(bool json) {
     nlohmann::json out = nlohmann::json::object();
     for (const Kind& k : kinds()) {
       nlohmann::json list = nlohmann::json::array();
-      for (const Entry& e : k.entries) list.push_back({{"name", e.name}, {"description", e.description}});
+      for (const Entry& e : k.entries) {
+        nlohmann::json entry = {{"name", e.name}, {"description", e.description}};
+        if (std::string(k.key) == "control.type") entry["rate_keys"] = e.rate_keys;
+        list.push_back(entry);
+      }
       out[k.key] = list;
     }
     std::printf("%s\n", out.dump(1).c_str());

@@ -190,6 +190,8 @@ def test_the_schema_lists_the_engines_loadings_and_their_documented_keys():
     if DEM.exists():
         models = ec.engine_models(DEM)
         assert models is not None and list(loadings) == models["control.type"]
+        # The strain-rate keys a rate factor scales: the engine's own list.
+        assert {name: spec["rate_keys"] for name, spec in loadings.items()} == ec.engine_rate_keys(DEM)
 
 
 # ------------------------------------------------------------ through Snakemake

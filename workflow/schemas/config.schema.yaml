@@ -64,18 +64,19 @@ properties:
           properties:
             type: {type: string}
           description: "a named loading, e.g. {type: drained, lateral_stress: 1.0e+5}"
-          # The engine's loadings and their control keys (engine/src/control/*.cpp,
-          # docs/config.md), read by workflow/scripts/engine_config.py; the names
-          # are checked against `dem models --json` when the engine is built
+          # The engine's loadings, their control keys and their strain-rate keys
+          # (engine/src/control/*.cpp, docs/config.md), read by
+          # workflow/scripts/engine_config.py before the engine is built; the
+          # names and rate_keys are what `dem models --json` lists
           # (tests/python/test_workflow_validation.py keeps them equal).
           # `undrained` is the workflow's own key (see the rates form above).
           x-loadings:
-            strain_rate: {required: [], keys: {rates: null, undrained: null}}
-            stress: {required: [target], keys: {target: null, servo: &servo [gain, max_rate, integral, stress_tolerance, unbalanced_tolerance, hold_steps, update_every]}}
-            mixed: {required: [], keys: {target: null, rates: null, servo: *servo}}
-            none: {required: [], keys: {}}
-            cyclic_undrained: {required: [csr], keys: {csr: null, rate: null, path: null, max_cycles: null, liquefaction: [double_amplitude, p_ratio, end]}}
-            drained: {required: [lateral_stress], keys: {lateral_stress: null, axial_rate: null, axial_strain: null, servo: *servo}}
+            strain_rate: {required: [], rate_keys: [rates], keys: {rates: null, undrained: null}}
+            stress: {required: [target], rate_keys: [], keys: {target: null, servo: &servo [gain, max_rate, integral, stress_tolerance, unbalanced_tolerance, hold_steps, update_every]}}
+            mixed: {required: [], rate_keys: [rates], keys: {target: null, rates: null, servo: *servo}}
+            none: {required: [], rate_keys: [], keys: {}}
+            cyclic_undrained: {required: [csr], rate_keys: [rate], keys: {csr: null, rate: null, path: null, max_cycles: null, liquefaction: [double_amplitude, p_ratio, end]}}
+            drained: {required: [lateral_stress], rate_keys: [axial_rate], keys: {lateral_stress: null, axial_rate: null, axial_strain: null, servo: *servo}}
 
   eps_dev_end:
     description: deviatoric strain at which every shear run stops

@@ -44,6 +44,7 @@ from __future__ import annotations
 import argparse
 import copy
 import difflib
+import functools
 import hashlib
 import json
 import math
@@ -312,6 +313,16 @@ def engine_models(dem: str | os.PathLike) -> dict | None:
         return None
 
 
+def engine_rate_keys(dem: str | os.PathLike) -> dict | None:
+    """Loading name -> its strain-rate keys, as `dem models --json` lists them
+    (None when the binary is not built, or fails)."""
+    try:
+        out = subprocess.run([str(dem), "models", "--json"], capture_output=True, text=True, timeout=30, check=True)
+        return {e["name"]: list(e["rate_keys"]) for e in json.loads(out.stdout)["control.type"]}
+    except (OSError, subprocess.SubprocessError, ValueError, KeyError, TypeError):
+        return None
+
+
 def schema_loadings(schema: dict) -> dict:
     """The schema's table of loadings: name -> {keys: {key: subkeys or None}, required: [...]}."""
     branches = schema["properties"]["strain_paths"]["additionalProperties"]["oneOf"]
@@ -565,15 +576,25 @@ def path_control(value) -> dict:
     return {"type": "strain_rate", "rates": [float(x) for x in value]}
 
 
-RATE_KEYS = ("rates", "rate", "axial_rate")
-"""The keys of a control that are strain rates (a rate factor scales them)."""
+@functools.lru_cache(maxsize=1)
+def _default_loadings() -> dict:
+    return schema_loadings(load_schema())
+
+
+def rate_keys(control_type: str, schema: dict | None = None) -> list[str]:
+    """The keys of a loading's control that are strain rates (a rate factor
+    scales them): the engine's, as the schema's table of loadings lists them."""
+    loadings = _default_loadings() if schema is None else schema_loadings(schema)
+    if control_type not in loadings:
+        raise ConfigError(f"control.type {control_type!r}: not a loading the workflow knows ({', '.join(loadings)})")
+    return list(loadings[control_type].get("rate_keys") or [])
 
 
 def scale_rates(control: dict, factor: float) -> dict:
     """A copy of a control with every strain rate times factor (nulls kept:
     a mixed control's stress-controlled axes)."""
     out = copy.deepcopy(control)
-    for key in RATE_KEYS:
+    for key in rate_keys(out.get("type", "strain_rate")):
         value = out.get(key)
         if isinstance(value, list):
             out[key] = [None if v is None else float(v) * factor for v in value]

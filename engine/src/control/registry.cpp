@@ -98,10 +98,11 @@ const char* LoadingSpec::type() const {
   return out;
 }
 
-std::vector<std::pair<const char*, const char*>> LoadingSpec::registered() {
-  std::vector<std::pair<const char*, const char*>> out;
+std::vector<LoadingSpec::Registered> LoadingSpec::registered() {
+  std::vector<Registered> out;
   for_each_loading(Loadings{}, [&](auto tag, auto) {
-    out.emplace_back(decltype(tag)::type::name, decltype(tag)::type::description);
+    using C = typename decltype(tag)::type;
+    out.push_back({C::name, C::description, C::rate_keys});
   });
   return out;
 }

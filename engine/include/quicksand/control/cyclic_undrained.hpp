@@ -30,6 +30,7 @@ class CyclicUndrained final : public Control {
   static constexpr const char* name = "cyclic_undrained";
   static constexpr const char* description =
       "constant volume, the axial strain rate reversed at q = +-q_cyc = +-2 CSR p'_0 (control.csr, control.rate)";
+  static constexpr const char* rate_keys = "rate";
   struct Settings {
     double csr = 0.0;
     double rate = 1.0e-5;  // axial strain rate, 1/s

@@ -20,6 +20,7 @@ class DrainedTriaxial final : public StressServo {
   static constexpr const char* name = "drained";
   static constexpr const char* description =
       "drained triaxial: axial strain rate control.axial_rate, lateral stresses held at control.lateral_stress";
+  static constexpr const char* rate_keys = "axial_rate";
   static ServoSettings servo_defaults(double axial_rate);
   struct Settings {
     double lateral_stress = 0.0;  // Pa

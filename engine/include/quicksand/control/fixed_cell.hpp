@@ -11,6 +11,7 @@ class FixedCell final : public Control {
  public:
   static constexpr const char* name = "none";
   static constexpr const char* description = "the cell fixed (L = 0)";
+  static constexpr const char* rate_keys = "";
   using Settings = NoSettings;
   static Settings read(JsonReader&) { return {}; }
   FixedCell() = default;

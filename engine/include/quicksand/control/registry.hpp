@@ -42,8 +42,13 @@ class LoadingSpec {
   // Whether its strain goes back and forth (reverses_strain() in its
   // Settings): outputs then cannot be spaced in eps_dev.
   bool reverses_strain() const;
-  // Every registered loading: (name, description).
-  static std::vector<std::pair<const char*, const char*>> registered();
+  // Every registered loading.
+  struct Registered {
+    const char* name;
+    const char* description;
+    const char* rate_keys;  // its strain-rate keys, comma-separated
+  };
+  static std::vector<Registered> registered();
 
  private:
   template <class... Cs>

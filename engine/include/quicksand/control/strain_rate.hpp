@@ -19,6 +19,9 @@ class StrainRateControl final : public Control {
   static constexpr const char* name = "strain_rate";
   static constexpr const char* description =
       "constant principal strain rates control.rates = [e1, e2, e3] (1/s, compression positive)";
+  // The control keys that are strain rates (1/s, comma-separated): a study's
+  // rate factor scales them (`dem models --json` lists them).
+  static constexpr const char* rate_keys = "rates";
   struct Settings {
     Vec3 rates = Vec3::Zero();
   };

@@ -64,6 +64,7 @@ class StressControl final : public StressServo {
   static constexpr const char* name = "stress";
   static constexpr const char* description =
       "a servo to the target principal stresses control.target = [s1, s2, s3] (Pa), shear stresses to zero";
+  static constexpr const char* rate_keys = "";
   struct Settings {
     std::array<std::optional<double>, 3> target;
     ServoSettings servo;
@@ -78,6 +79,7 @@ class MixedControl final : public StressServo {
   static constexpr const char* name = "mixed";
   static constexpr const char* description =
       "per axis a strain rate (control.rates) or a target stress (control.target), the other null";
+  static constexpr const char* rate_keys = "rates";
   struct Settings {
     std::array<std::optional<double>, 3> target, rates;
     ServoSettings servo;
