@@ -13,7 +13,7 @@ PKG = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspa
                    "analysis", "quicksand_analysis")
 
 LAYERS = (
-    ("errors", "atomic", "_version"),
+    ("errors", "atomic", "_version", "lazy"),
     ("runs", "same_results"),
     ("claims",),
     ("studies.evaluate", "studies.agreement", "loading_tests.cyclic_analysis", "loading_tests.drained_analysis"),

@@ -34,7 +34,7 @@ class LoadingTest:
     describe: Callable       # (config, run) -> what the run does
     meta: Callable           # (run, doc) -> the run's identity in the JSON's meta
     analyze: Callable        # (plan, settings, outdir, write_csv) -> (results, figures)
-    result_type: type        # one run's result (a dataclass), as result.json keeps it
+    result_type: Callable    # one run's result (a dataclass) from its fields, as result.json keeps them
     blocks: Callable         # (results, settings, figures) -> report blocks
     plan_extra: Callable = _no_extra  # (config, names, runs_dir) -> more of the plan
 

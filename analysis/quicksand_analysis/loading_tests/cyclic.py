@@ -2,6 +2,7 @@
 porosity; the axial strain rate reversed at q = +-2 CSR p'_0; N_L by every
 liquefaction criterion, the CSR-N_L curves."""
 
+from quicksand_analysis.lazy import lazy
 from quicksand_analysis.loading_tests import LoadingTest
 
 PATHS = {"triaxial": "CTX", "plane_strain": "CPS"}
@@ -38,32 +39,24 @@ def meta(run, doc):
 def analyze(plan, settings, outdir, write_csv):
     import os
 
-    from quicksand_analysis.loading_tests.cyclic_analysis import analyze_cyclic, summary_rows
     from quicksand_analysis.figures.cyclic import write_cyclic_figures
+    from quicksand_analysis.loading_tests.cyclic_analysis import analyze_cyclic, loading_settings, summary_rows
     from quicksand_analysis.runs.io import read_run
 
-    results = [analyze_cyclic(read_run(f)) for f in plan["runs"]]
+    runs = [read_run(f) for f in plan["runs"]]
+    results = [analyze_cyclic(run) for run in runs]
     write_csv(os.path.join(outdir, "summary.csv"), summary_rows(results))
-    liquefaction = settings["liquefaction"]
-    figures = write_cyclic_figures(results, float(liquefaction["double_amplitude"]), float(liquefaction["p_ratio"]),
-                                   os.path.join(outdir, "figures"))
+    if not runs:
+        return results, []
+    # The criteria the figures mark: the runs' own, as each run file records them.
+    _, _, double_amplitude, p_ratio = loading_settings(runs[0])
+    figures = write_cyclic_figures(results, double_amplitude, p_ratio, os.path.join(outdir, "figures"))
     return results, figures
-
-
-def blocks(results, settings, figures):
-    from quicksand_analysis.reports.loading import cyclic_blocks
-
-    return cyclic_blocks(results, settings, figures)
-
-
-def _result_type():
-    from quicksand_analysis.loading_tests.cyclic_analysis import CyclicRun
-
-    return CyclicRun
 
 
 TEST = LoadingTest(
     name="cyclic", title="quicksand: cyclic undrained tests",
     target="the cyclic undrained tests: N_L by criterion, the CSR-N_L curves, the report",
     paths=tuple(PATHS.values()), runs=runs, loading=loading, describe=describe, meta=meta,
-    analyze=analyze, result_type=_result_type(), blocks=blocks)
+    analyze=analyze, result_type=lazy("quicksand_analysis.loading_tests.cyclic_analysis", "CyclicRun"),
+    blocks=lazy("quicksand_analysis.reports.loading", "cyclic_blocks"))

@@ -63,7 +63,8 @@ class CyclicRun:
     wall_seconds: float | None
 
 
-def _settings(run):
+def loading_settings(run):
+    """(csr, path, double_amplitude, p_ratio) of a cyclic run, from its own config."""
     control = run.meta.config.get("control") or {}
     if control.get("type") != "cyclic_undrained":
         raise AnalysisError(f"{run.meta.file}: not a cyclic_undrained run (control.type "
@@ -159,7 +160,7 @@ def rf_order(n_rf, n_strain, n_p):
 
 def analyze_cyclic(run):
     """The numbers of one cyclic run (a ``Run`` from io.read_run)."""
-    csr, path, da, p_ratio = _settings(run)
+    csr, path, da, p_ratio = loading_settings(run)
     df = run.data
     if "reversals" not in df:
         raise AnalysisError(f"{run.meta.file}: no /series/reversals (not written by a cyclic run?)")

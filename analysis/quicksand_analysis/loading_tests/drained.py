@@ -1,6 +1,7 @@
 """Drained triaxial compression of the samples at a constant lateral stress
 (the samples' mean stress unless given), beside the undrained runs."""
 
+from quicksand_analysis.lazy import lazy
 from quicksand_analysis.loading_tests import LoadingTest
 
 PATH = "DTC"
@@ -54,20 +55,9 @@ def analyze(plan, settings, outdir, write_csv):
     return results, figures
 
 
-def blocks(results, settings, figures):
-    from quicksand_analysis.reports.loading import drained_blocks
-
-    return drained_blocks(results, settings, figures)
-
-
-def _result_type():
-    from quicksand_analysis.loading_tests.drained_analysis import DrainedRun
-
-    return DrainedRun
-
-
 TEST = LoadingTest(
     name="drained", title="quicksand: drained triaxial tests",
     target="the drained triaxial tests beside the undrained ones",
     paths=(PATH,), runs=runs, loading=loading, describe=describe, meta=meta, analyze=analyze,
-    result_type=_result_type(), blocks=blocks, plan_extra=plan_extra)
+    result_type=lazy("quicksand_analysis.loading_tests.drained_analysis", "DrainedRun"),
+    blocks=lazy("quicksand_analysis.reports.loading", "drained_blocks"), plan_extra=plan_extra)

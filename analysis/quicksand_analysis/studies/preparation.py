@@ -1,6 +1,7 @@
 """The preparation study: the claims for each preparation protocol at the
 same target porosities, and the samples' structure at the start of shear."""
 
+from quicksand_analysis.lazy import lazy
 from quicksand_analysis.studies import Study
 
 
@@ -29,15 +30,10 @@ def tables(result):
     return {"transitions.csv": transition_rows(result)}
 
 
-def _transitions(result):
-    from quicksand_analysis.reports.studies import transition_blocks
-
-    return transition_blocks(result)
-
-
 STUDY = Study(
     name="preparation",
     axis="the preparation protocol, for the same target porosities",
     target="the claims for each protocol at the same porosities",
     conditions=conditions, figures=figures, tables=tables,
-    sections=(("Where the response changes class", _transitions),), extra_porosities=True)
+    sections=(("Where the response changes class", lazy("quicksand_analysis.reports.studies", "transition_blocks")),),
+    extra_porosities=True)

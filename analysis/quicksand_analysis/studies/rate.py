@@ -2,6 +2,7 @@
 replicate sets; whether the two slowest rates that decide each quantity
 agree within the sets' scatter, and the claims at the converged rate."""
 
+from quicksand_analysis.lazy import lazy
 from quicksand_analysis.studies import Study
 
 
@@ -47,18 +48,6 @@ def tables(result):
     return {"convergence.csv": convergence_rows(result), "transitions.csv": transition_rows(result)}
 
 
-def _convergence(result):
-    from quicksand_analysis.reports.studies import convergence_blocks
-
-    return convergence_blocks(result)
-
-
-def _transitions(result):
-    from quicksand_analysis.reports.studies import transition_blocks
-
-    return transition_blocks(result)
-
-
 def extra_column(result):
     from quicksand_analysis.studies.agreement import CONVERGED, converged_column
 
@@ -70,5 +59,6 @@ STUDY = Study(
     axis="the strain rate (factors on every strain path's rates; the inertial number follows)",
     target="the claims at every factor on the rates, and at the converged rate",
     conditions=conditions, figures=figures, tables=tables,
-    sections=(("Convergence in the rate", _convergence), ("Where the response changes class", _transitions)),
+    sections=(("Convergence in the rate", lazy("quicksand_analysis.reports.studies", "convergence_blocks")),
+              ("Where the response changes class", lazy("quicksand_analysis.reports.studies", "transition_blocks"))),
     extra_column=extra_column, extra_porosities=True)

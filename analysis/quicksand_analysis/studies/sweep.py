@@ -14,6 +14,7 @@ that changes only the shear runs (a key under ``shear``, merged into the run
 JSONs alone, e.g. ``shear.material.friction``) the base samples."""
 
 from quicksand_analysis.studies import Study
+from quicksand_analysis.studies.compare import against_first_section, against_first_tables
 
 BASE = "base"
 
@@ -44,21 +45,9 @@ def figures(result):
     return side_by_side(result, "sweep")
 
 
-def tables(result):
-    from quicksand_analysis.studies.agreement import against_first_rows
-
-    return {"agreement.csv": against_first_rows(result, "agreement")}
-
-
-def _agreement(result):
-    from quicksand_analysis.reports.studies import against_first_blocks
-
-    return against_first_blocks(result, "agreement", "Each value", "values")
-
-
 STUDY = Study(
     name="sweep",
     axis="the value of one key of the experiment at a time (studies.sweep.keys), against the base values",
     target="the claims at other values of any key of the experiment",
-    conditions=conditions, figures=figures, tables=tables,
-    sections=(("What each value changes", _agreement),))
+    conditions=conditions, figures=figures, tables=against_first_tables,
+    sections=(("What each value changes", against_first_section("Each value", "values")),))

@@ -4,6 +4,7 @@ step (engine timestep objects), each against the first listed."""
 import json
 
 from quicksand_analysis.studies import Study
+from quicksand_analysis.studies.compare import against_first_section, against_first_tables
 
 
 def conditions(config, names):
@@ -33,21 +34,9 @@ def figures(result):
     return figs
 
 
-def tables(result):
-    from quicksand_analysis.studies.agreement import against_first_rows
-
-    return {"agreement.csv": against_first_rows(result, "agreement")}
-
-
-def _agreement(result):
-    from quicksand_analysis.reports.studies import against_first_blocks
-
-    return against_first_blocks(result, "agreement", "Each time step", "time steps")
-
-
 STUDY = Study(
     name="timestep",
     axis="the time step (a fraction of the Rayleigh time, or the contacts' stiffness step), same samples",
     target="the claims and deciding quantities under each time step",
-    conditions=conditions, figures=figures, tables=tables,
-    sections=(("Does the time step decide the result?", _agreement),))
+    conditions=conditions, figures=figures, tables=against_first_tables,
+    sections=(("Does the time step decide the result?", against_first_section("Each time step", "time steps")),))
