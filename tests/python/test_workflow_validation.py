@@ -26,11 +26,14 @@ DEM = ROOT / "build" / "bin" / "dem"
 
 sys.path.insert(0, str(ROOT / "workflow" / "scripts"))
 import engine_config as ec  # noqa: E402
+import study_plan as sp  # noqa: E402
 import job_estimate as je  # noqa: E402
 import preflight  # noqa: E402
 
 SCHEMA = ec.load_schema()
-TARGETS = re.findall(r"^rule (\w+):", (ROOT / "workflow" / "Snakefile").read_text(), flags=re.M)
+# The Snakefile's named rules, and the targets it makes for every registered study and loading test.
+TARGETS = re.findall(r"^rule (\w+):", (ROOT / "workflow" / "Snakefile").read_text(), flags=re.M) + \
+    [f"study_{name}" for name in sp.STUDIES] + list(sp.LOADING_TESTS)
 
 
 def config_with(**changes) -> dict:
@@ -299,7 +302,8 @@ def test_the_plan_is_printed_under_a_dry_run(wd):
     plan = [line for line in proc.stdout.splitlines() if line.startswith("plan:")]
     assert len(plan) == 1, proc.stdout
     m = re.match(r"plan: 9 engine jobs \(3 prepare, 6 shear\), ([\d,]+) steps of 505 spheres: "
-                 r"~[\d.]+ min of engine time at \d+ ns .*, ~[\d.]+ min with 2 jobs at a time; "
+                 r"~[\d.]+ min of engine time at \d+ ns .*, ~[\d.]+ min with 2 jobs at a time, "
+                 r"~[\d.]+ min with a core for every job \(the longest sample-and-run chain\); "
                  r"disk ~(\d+) MB in results/ci/ \(estimated from the file layout", plan[0])
     assert m, plan[0]
     # the CI variant's files took 7.7 MB (3 samples of 0.48-0.50 MB, 6 runs of 0.92-1.13 MB)

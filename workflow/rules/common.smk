@@ -137,10 +137,22 @@ def engine_plan(dag, cores):
     kinds = ", ".join(f"{n} {rule}" for rule, n in sorted(by_rule.items()))
     disk = je.Disk(R)
     mb = sum(disk.megabytes(*job_files(job)) for job in jobs)
+    critical = je.seconds(critical_path_steps(jobs), N_PARTICLES, ns)
     return (f"plan: {len(jobs)} engine jobs ({kinds}), {steps:,} steps of {N_PARTICLES:,} spheres: "
             f"~{engine_seconds / 60:.1f} min of engine time at {ns:.0f} ns per particle-step ({source}), "
-            f"~{engine_seconds / 60 / max(1, min(cores, len(jobs))):.1f} min with {cores} jobs at a time; "
+            f"~{engine_seconds / 60 / max(1, min(cores, len(jobs))):.1f} min with {cores} jobs at a time, "
+            f"~{critical / 60:.1f} min with a core for every job (the longest sample-and-run chain); "
             f"disk ~{mb:,.0f} MB in {R}/ ({disk.source})")
+
+
+def critical_path_steps(jobs):
+    """Steps of the longest chain of engine jobs (a sample's preparation, if it
+    is to run, then its longest run): what bounds the wall time on a cluster
+    with a core for every job."""
+    prepares = {job.wildcards.sample: int(job.params.steps) for job in jobs if job.rule.name == "prepare"}
+    chains = [int(job.params.steps) + prepares.get(RUN_SPECS[job.wildcards.run].sample.name, 0)
+              for job in jobs if job.rule.name != "prepare"]
+    return max(chains + list(prepares.values()) + [0])
 
 
 def job_files(job):
