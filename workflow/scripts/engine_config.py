@@ -581,6 +581,15 @@ def _default_loadings() -> dict:
     return schema_loadings(load_schema())
 
 
+@functools.lru_cache(maxsize=None)
+def default_law(kind: str = "tangential") -> str:
+    """The engine's default contact law of `kind` (normal, tangential): the
+    first the schema lists, in the engine's registry order (`dem models`:
+    "the first is the default"; test_models keeps them equal)."""
+    contact = load_schema()["properties"]["engine"]["properties"]["contact"]["properties"]
+    return contact[kind]["enum"][0]
+
+
 def rate_keys(control_type: str, schema: dict | None = None) -> list[str]:
     """The keys of a loading's control that are strain rates (a rate factor
     scales them): the engine's, as the schema's table of loadings lists them."""

@@ -363,7 +363,7 @@ def run_json(config: dict, run: RunSpec) -> dict:
         doc["stop"]["eps_dev"] = run.eps_dev_end
     doc["meta"].update({"sample": run.sample.name, "replicate": run.sample.replicate,
                         "protocol": run.sample.protocol, "rate_factor": run.rate_factor,
-                        "tangential": doc.get("contact", {}).get("tangential", "mindlin_deresiewicz"),
+                        "tangential": doc.get("contact", {}).get("tangential", ec.default_law("tangential")),
                         "timestep": timestep_tag(doc.get("timestep") or {})})
     return doc
 

@@ -7,7 +7,7 @@ def conditions(config, names):
     porosities = names.study_porosities(config, "tangential")
     settings = names.study_settings(config, "tangential")
     k = int(settings.get("replicates", 1))
-    default = (config.get("engine") or {}).get("contact", {}).get("tangential", "mindlin_deresiewicz")
+    default = (config.get("engine") or {}).get("contact", {}).get("tangential", names.ec.default_law("tangential"))
     return [names.Condition("tangential", names.law_tag(law), law, law,
                             names.replicate_sets(config, porosities, k,
                                                  lambda path, p, r, law=law: names.RunSpec(
