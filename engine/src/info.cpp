@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <string>
 
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/io/hdf5.hpp"
 #include "quicksand/io/sample.hpp"
 #include "quicksand/printable.hpp"

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "quicksand/control/control.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/io/series.hpp"
 #include "quicksand/prepare.hpp"
 #include "quicksand/run.hpp"

@@ -12,7 +12,7 @@
 
 #include "quicksand/io/atomic_file.hpp"
 #include "quicksand/io/checksum.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/io/hdf5.hpp"
 #include "quicksand/io/sample.hpp"
 #include "quicksand/prepare.hpp"

@@ -6,7 +6,7 @@
 // registry.
 #include <gtest/gtest.h>
 
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/measure/coordination.hpp"
 #include "quicksand/measure/fabric.hpp"
 #include "quicksand/measure/registry.hpp"

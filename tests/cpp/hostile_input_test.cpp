@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/io/hdf5.hpp"
 #include "quicksand/io/sample.hpp"
 #include "quicksand/io/series.hpp"

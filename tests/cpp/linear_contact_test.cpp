@@ -12,7 +12,7 @@
 
 #include "quicksand/control/control.hpp"
 #include "quicksand/control/fixed_cell.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/io/json_reader.hpp"
 #include "test_helpers.hpp"
 

@@ -16,7 +16,7 @@
 #include <cstddef>
 #include <functional>
 
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 
 namespace qs {
 

@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {

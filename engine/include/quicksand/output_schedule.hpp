@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 
 namespace qs {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "quicksand/gas.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "quicksand/control/control.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/step_phases.hpp"
 
 namespace qs {

@@ -8,7 +8,7 @@
 // cyclic) are not predicted here.
 #pragma once
 #include "quicksand/control/control.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {

@@ -10,7 +10,7 @@
 
 #include "quicksand/control/control.hpp"
 #include "quicksand/io/checkpoint.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/io/series.hpp"
 #include "quicksand/io/snapshot.hpp"
 #include "quicksand/measure/observables.hpp"

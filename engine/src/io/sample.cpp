@@ -6,7 +6,7 @@
 #include "quicksand/contact/law.hpp"
 #include "quicksand/io/atomic_file.hpp"
 #include "quicksand/io/checksum.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/stress.hpp"
 #include "quicksand/version.hpp"

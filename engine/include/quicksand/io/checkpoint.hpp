@@ -17,7 +17,7 @@
 
 #include "quicksand/control/control.hpp"
 #include "quicksand/io/checksum_walk.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/io/series.hpp"
 #include "quicksand/io/snapshot.hpp"
 #include "quicksand/system.hpp"

@@ -1,5 +1,7 @@
 // The typed configs of `dem run` and `dem prepare` (keys: docs/config.md).
-// Defaults are the paper's parameters (Gong 2015).
+// Defaults are the paper's parameters (Gong 2015). They sit above the plugins
+// (contact laws, loadings, measurements), which they name, and are read with
+// io/'s generic JSON reader (io/json_reader.hpp).
 #pragma once
 #include <array>
 #include <nlohmann/json.hpp>

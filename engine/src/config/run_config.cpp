@@ -1,4 +1,4 @@
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 
 #include <algorithm>
 #include <cmath>
