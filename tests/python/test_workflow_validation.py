@@ -163,14 +163,14 @@ def _engine_source(path: str) -> str:
 
 
 def test_the_prior_curve_is_the_engines():
-    text = _engine_source("src/io/config.cpp")
+    text = _engine_source("src/config/run_config.cpp")
     block = re.search(r"measured\{(.*?)\};", text, flags=re.S).group(1)
     pairs = tuple((float(a), float(b)) for a, b in re.findall(r"\{\s*([\d.]+)\s*,\s*([\d.]+)\s*\}", block))
     assert pairs == ec.PRIOR_CURVE
 
 
 def test_the_schema_ranges_are_the_engines():
-    config_cpp = _engine_source("src/io/config.cpp")
+    config_cpp = _engine_source("src/config/run_config.cpp")
     lo, hi = map(float, re.search(r'optional_number\("target_porosity", ([\d.]+), ([\d.]+)\)', config_cpp).groups())
     items = SCHEMA["properties"]["porosities"]["items"]
     assert (items["minimum"], items["maximum"]) == (lo, hi)

@@ -253,7 +253,7 @@ def unknown_key_line(parent: list, key: str, known: Iterable[str]) -> str:
 # ------------------------------------------------------------ the engine's ranges
 
 # The engine's converged porosity-against-compaction-friction curve (its
-# built-in prepare.prior, engine/src/io/config.cpp; a test keeps the two
+# built-in prepare.prior, engine/src/config/run_config.cpp; a test keeps the two
 # equal): (mu_c, porosity) at 3 600 spheres of the paper's material.
 PRIOR_CURVE = ((0.05, 0.386), (0.10, 0.397), (0.15, 0.405), (0.20, 0.4118), (0.30, 0.4195),
                (0.40, 0.4245), (0.50, 0.4265))
