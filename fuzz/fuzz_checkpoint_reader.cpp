@@ -18,7 +18,7 @@
 
 #include "fuzz_common.hpp"
 #include "quicksand/io/checkpoint.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 
 namespace {
 

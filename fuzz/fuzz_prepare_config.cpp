@@ -4,7 +4,7 @@
 #include <string>
 
 #include "fuzz_common.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   qs::fuzz::single_thread();

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "fuzz_common.hpp"
-#include "quicksand/io/config.hpp"
+#include "quicksand/config/run_config.hpp"
 #include "quicksand/io/sample.hpp"
 
 namespace {
