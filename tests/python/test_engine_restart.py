@@ -435,3 +435,25 @@ def test_resume_continues_with_the_stored_time_step(sample, stopped_run, tmp_pat
     expected = t0 + (steps[after] - step) * (dt / 2)
     assert abs(times[after] - expected).max() <= 1e-9 * expected.max()
     assert abs(times[~after] - fresh_times[:(~after).sum()]).max() == 0.0
+
+
+@pytest.mark.parametrize("timestep", [None, STIFFNESS], ids=["rayleigh", "stiffness"])
+def test_a_run_stopped_early_is_the_prefix_of_the_whole_run(sample, tmp_path, timestep):
+    """The rate study's stopped slow factors rest on this: a run to eps_dev h
+    gives, row for row, the bits of the first h of a longer run."""
+    outs = {}
+    for end in (0.002, 0.005):
+        doc = {"control": LOADINGS["strain_rate"], "stop": {"eps_dev": end},
+               "output": {"every_strain": 1e-4}, "measure": ["fabric"]}
+        if timestep is not None:
+            doc["timestep"] = timestep
+        cfg = write_json(tmp_path / f"to{end}.json", doc)
+        out = tmp_path / f"to{end}.h5"
+        subprocess.run([str(DEM), "run", str(cfg), "--sample", str(sample), "-o", str(out), "--quiet"],
+                       check=True, capture_output=True)
+        outs[end] = read_all(out)[0]
+    short, whole = outs[0.002], outs[0.005]
+    rows = len(short["step"])
+    assert 10 < rows < len(whole["step"]) and short["eps_dev"][-1] >= 0.002
+    for column, values in short.items():
+        assert values.tobytes() == whole[column][:rows].tobytes(), f"{column} differs from the longer run's"
