@@ -301,25 +301,33 @@ def reachable_porosities(config: dict) -> tuple[float, float, str]:
     return lo, hi, f"{how} on {source}"
 
 
-def engine_models(dem: str | os.PathLike) -> dict | None:
-    """`dem models --json` (name lists by kind), or None when the binary is not
+def _engine_models_json(dem: str | os.PathLike) -> dict | None:
+    """`dem models --json` as it prints it, or None when the binary is not
     built (or fails)."""
     if not os.access(dem, os.X_OK):
         return None
     try:
         out = subprocess.run([str(dem), "models", "--json"], capture_output=True, text=True, timeout=30, check=True)
-        return {kind: [e["name"] for e in entries] for kind, entries in json.loads(out.stdout).items()}
-    except (OSError, subprocess.SubprocessError, ValueError, KeyError, TypeError):
+        return json.loads(out.stdout)
+    except (OSError, subprocess.SubprocessError, ValueError):
+        return None
+
+
+def engine_models(dem: str | os.PathLike) -> dict | None:
+    """`dem models --json` as name lists by kind, or None (not built, or fails)."""
+    models = _engine_models_json(dem)
+    try:
+        return None if models is None else {kind: [e["name"] for e in entries] for kind, entries in models.items()}
+    except (KeyError, TypeError, AttributeError):
         return None
 
 
 def engine_rate_keys(dem: str | os.PathLike) -> dict | None:
-    """Loading name -> its strain-rate keys, as `dem models --json` lists them
-    (None when the binary is not built, or fails)."""
+    """Loading name -> its strain-rate keys, as `dem models --json` lists them, or None."""
+    models = _engine_models_json(dem)
     try:
-        out = subprocess.run([str(dem), "models", "--json"], capture_output=True, text=True, timeout=30, check=True)
-        return {e["name"]: list(e["rate_keys"]) for e in json.loads(out.stdout)["control.type"]}
-    except (OSError, subprocess.SubprocessError, ValueError, KeyError, TypeError):
+        return None if models is None else {e["name"]: list(e["rate_keys"]) for e in models["control.type"]}
+    except (KeyError, TypeError):
         return None
 
 

@@ -64,6 +64,15 @@ def _onset_bounds(runs):
             if math.isfinite(r.onset) or math.isfinite(r.horizon)]
 
 
+def _medians_allowed(a, b, relative, floor, least):
+    """(median a, median b, scatter, allowed): allowed the larger of the two
+    sides' spread and the floor (relative to the larger median, or absolute),
+    and at least `least`."""
+    ma, mb = float(np.median(a)), float(np.median(b))
+    scatter = max(_spread(a), _spread(b))
+    return ma, mb, scatter, max(scatter, floor * max(abs(ma), abs(mb)) if relative else floor, least)
+
+
 def compare(a_runs, b_runs, key, relative, floor, least=0.0):
     """(agree, median a, median b, scatter, allowed) for one quantity (allowed
     at least `least`); agree None when a run stopped early leaves it undecided."""
@@ -71,9 +80,7 @@ def compare(a_runs, b_runs, key, relative, floor, least=0.0):
         a, b = _onset_bounds(a_runs), _onset_bounds(b_runs)
         if not a or not b:
             return None, math.nan, math.nan, 0.0, 0.0
-        ma, mb = float(np.median(a)), float(np.median(b))
-        scatter = max(_spread(a), _spread(b))
-        allowed = max(scatter, floor * max(abs(ma), abs(mb)) if relative else floor, least)
+        ma, mb, scatter, allowed = _medians_allowed(a, b, relative, floor, least)
         # A censored side's median is a lower bound: only "later by more than allowed" is certain.
         later_is_censored = (ma > mb and _censored(a_runs)) or (mb > ma and _censored(b_runs))
         certain = later_is_censored and not (_censored(a_runs) and _censored(b_runs))
@@ -89,10 +96,7 @@ def compare(a_runs, b_runs, key, relative, floor, least=0.0):
             math.nan if not b else float(np.median(b)), 0.0, 0.0
     if not a or not b:
         return False, math.nan, math.nan, 0.0, 0.0
-    ma, mb = float(np.median(a)), float(np.median(b))
-    scatter = max(_spread(a), _spread(b))
-    base = max(floor * max(abs(ma), abs(mb)) if relative else floor, least)
-    allowed = max(scatter, base)
+    ma, mb, scatter, allowed = _medians_allowed(a, b, relative, floor, least)
     return abs(ma - mb) <= allowed, ma, mb, scatter, allowed
 
 
