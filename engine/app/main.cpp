@@ -1,4 +1,4 @@
-// The `dem` command line: prepare, run, info, bench.
+// The `dem` command line: prepare, run, estimate, info, models, bench.
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -9,6 +9,7 @@
 #include "quicksand/models.hpp"
 #include "quicksand/prepare.hpp"
 #include "quicksand/run.hpp"
+#include "quicksand/step_estimate.hpp"
 #include "quicksand/stop_signals.hpp"
 #include "quicksand/types.hpp"
 #include "quicksand/version.hpp"
@@ -21,6 +22,8 @@ const char* kUsage =
     "  dem prepare CONFIG.json -o SAMPLE.h5 [--threads N] [--quiet]\n"
     "  dem run CONFIG.json --sample IN.h5 -o OUT.h5 [--threads N] [--resume | --resume-if-matching | --restart]\n"
     "          [--quiet]\n"
+    "  dem estimate run CONFIG.json (--sample IN.h5 | --min-radius R) | estimate prepare CONFIG.json\n"
+    "  dem estimate --batch < JOBS.json\n"
     "  dem info FILE.h5\n"
     "  dem models [--json]\n"
     "  dem bench [--sample S.h5] [--steps N] [--threads N] [--replicate K] [--tangential LAW] [--workload]\n"
@@ -53,6 +56,19 @@ const char* kRunHelp =
     "  directory is not writable or lacks room for the first checkpoint, or\n"
     "  that another run is writing (lock file OUT.h5.lock); inputs that are\n"
     "  not regular files; a stop the loading can never reach.\n";
+
+const char* kEstimateHelp =
+    "dem estimate run CONFIG.json (--sample IN.h5 | --min-radius R)\n"
+    "dem estimate prepare CONFIG.json\n"
+    "dem estimate --batch < JOBS.json\n"
+    "  Prints how many steps a job will take, before it runs, as JSON:\n"
+    "  {\"steps\": N, \"dt\": seconds} (steps null where its end cannot be told,\n"
+    "  e.g. a servo run to convergence). A run's from its sample's smallest\n"
+    "  sphere (or R, metres): the first of its stop criteria and its loading's\n"
+    "  own end; a preparation's, all its trials. The stiffness time step counts\n"
+    "  at its average. --batch reads {\"min_radius\": R, \"runs\": {NAME: CONFIG},\n"
+    "  \"prepares\": {NAME: CONFIG}} on stdin and prints the same shape, each\n"
+    "  NAME an estimate or {\"error\": MESSAGE} (what the workflow plans with).\n";
 
 const char* kInfoHelp = "dem info FILE.h5\n  Prints what a sample, run or checkpoint file holds.\n";
 
@@ -89,9 +105,10 @@ struct Args {
   std::vector<std::string> positional;
   std::string output, sample, tangential;
   std::optional<int> threads;
+  std::optional<double> min_radius;
   std::int64_t steps = 2000;
   int replicate = 1;
-  bool resume = false, resume_if_matching = false, restart = false, quiet = false, help = false, json = false, workload = false;
+  bool batch = false, resume = false, resume_if_matching = false, restart = false, quiet = false, help = false, json = false, workload = false;
 };
 
 int parse_int(const std::string& flag, const std::string& v, long long lo, long long hi) {
@@ -100,6 +117,14 @@ int parse_int(const std::string& flag, const std::string& v, long long lo, long 
   if (v.empty() || *end != '\0' || x < lo || x > hi)
     throw qs::Error(flag + " needs an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'");
   return static_cast<int>(x);
+}
+
+double parse_length(const std::string& flag, const std::string& v) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(x > 0.0) || x > 1e3)
+    throw qs::Error(flag + " needs a length in metres in (0, 1000], got '" + v + "'");
+  return x;
 }
 
 Args parse(int argc, char** argv, int first) {
@@ -117,6 +142,8 @@ Args parse(int argc, char** argv, int first) {
     else if (s == "--steps") a.steps = parse_int(s, value(), 1, 1000000000);
     else if (s == "--replicate") a.replicate = parse_int(s, value(), 1, 64);
     else if (s == "--tangential") a.tangential = value();
+    else if (s == "--min-radius") a.min_radius = parse_length(s, value());
+    else if (s == "--batch") a.batch = true;
     else if (s == "--resume") a.resume = true;
     else if (s == "--resume-if-matching") a.resume_if_matching = true;
     else if (s == "--restart") a.restart = true;
@@ -163,6 +190,16 @@ int dispatch(int argc, char** argv) {
     o.restart = a.restart;
     return qs::run_command(o);
   }
+  if (cmd == "estimate") {
+    if (a.help) return std::fputs(kEstimateHelp, stdout), 0;
+    need(a.batch ? a.positional.empty() : a.positional.size() == 2, kEstimateHelp);
+    qs::EstimateOptions o;
+    o.batch = a.batch;
+    if (!a.batch) o.kind = a.positional[0], o.config_path = a.positional[1];
+    o.sample_path = a.sample;
+    o.min_radius = a.min_radius;
+    return qs::estimate_command(o);
+  }
   if (cmd == "info") {
     if (a.help) return std::fputs(kInfoHelp, stdout), 0;
     need(a.positional.size() == 1, kInfoHelp);
@@ -184,7 +221,7 @@ int dispatch(int argc, char** argv) {
     o.workload = a.workload;
     return qs::bench_command(o);
   }
-  throw qs::Error("unknown command '" + cmd + "' (prepare, run, info, models, bench)");
+  throw qs::Error("unknown command '" + cmd + "' (prepare, run, estimate, info, models, bench)");
 }
 
 }  // namespace

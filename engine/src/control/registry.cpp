@@ -62,32 +62,39 @@ std::unique_ptr<Control> LoadingSpec::make(const LoadingStart& start) const {
   return out;
 }
 
-// Optional traits of a loading's Settings (absent: false).
-template <class S, class = void>
-struct HasEnd : std::false_type {};
-template <class S>
-struct HasEnd<S, std::void_t<decltype(std::declval<const S&>().ends_by_itself())>> : std::true_type {};
-template <class S, class = void>
-struct HasReversals : std::false_type {};
-template <class S>
-struct HasReversals<S, std::void_t<decltype(std::declval<const S&>().reverses_strain())>> : std::true_type {};
+// An optional trait of a loading's Settings: get(settings) where its
+// Settings have it (get's return type names the member, so that a Settings
+// without it drops out), else `otherwise`.
+template <class R, class Settings, class Get>
+R trait(const Settings& settings, Get get, R otherwise) {
+  return std::visit(
+      [&](const auto& s) -> R {
+        if constexpr (std::is_invocable_v<Get, decltype(s)>)
+          return get(s);
+        else
+          return otherwise;
+      },
+      settings);
+}
 
 bool LoadingSpec::ends_by_itself() const {
-  return std::visit(
-      [](const auto& s) {
-        if constexpr (HasEnd<std::decay_t<decltype(s)>>::value) return s.ends_by_itself();
-        return false;
-      },
-      settings_);
+  return trait(settings_, [](const auto& s) -> decltype(s.ends_by_itself()) { return s.ends_by_itself(); }, false);
 }
 
 bool LoadingSpec::reverses_strain() const {
-  return std::visit(
-      [](const auto& s) {
-        if constexpr (HasReversals<std::decay_t<decltype(s)>>::value) return s.reverses_strain();
-        return false;
-      },
-      settings_);
+  return trait(settings_, [](const auto& s) -> decltype(s.reverses_strain()) { return s.reverses_strain(); },
+               false);
+}
+
+std::optional<double> LoadingSpec::eps_dev_rate() const {
+  return trait(settings_, [](const auto& s) -> decltype(s.eps_dev_rate()) { return s.eps_dev_rate(); },
+               std::optional<double>{});
+}
+
+std::optional<double> LoadingSpec::expected_duration() const {
+  return trait(
+      settings_, [](const auto& s) -> decltype(s.expected_duration()) { return s.expected_duration(); },
+      std::optional<double>{});
 }
 
 const char* LoadingSpec::type() const {

@@ -6,6 +6,7 @@
 // control.axial_strain. The volume is free: the series' eps_vol is the
 // volumetric strain.
 #pragma once
+#include <cmath>
 #include <optional>
 
 #include "quicksand/control/loading_start.hpp"
@@ -28,6 +29,12 @@ class DrainedTriaxial final : public StressServo {
     std::optional<double> end_axial_strain;
     ServoSettings servo = servo_defaults(axial_rate);
     bool ends_by_itself() const { return end_axial_strain.has_value(); }
+    // (eps_dev grows about as fast as the axial strain in a drained test.)
+    std::optional<double> eps_dev_rate() const { return std::abs(axial_rate); }
+    std::optional<double> expected_duration() const {
+      if (!end_axial_strain || axial_rate == 0.0) return std::nullopt;
+      return std::abs(*end_axial_strain / axial_rate);
+    }
   };
   static Settings read(JsonReader& keys);
   DrainedTriaxial(const Settings& s, const LoadingStart& start);

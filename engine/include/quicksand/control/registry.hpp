@@ -5,6 +5,7 @@
 #pragma once
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <variant>
@@ -42,6 +43,12 @@ class LoadingSpec {
   // Whether its strain goes back and forth (reverses_strain() in its
   // Settings): outputs then cannot be spaced in eps_dev.
   bool reverses_strain() const;
+  // For the step estimate (step_estimate.hpp), where its Settings say:
+  // how fast eps_dev grows (1/s; eps_dev_rate()), and the time it takes to
+  // end by itself (s; expected_duration(): a typical one where it depends
+  // on the packing). Empty: the loading cannot tell.
+  std::optional<double> eps_dev_rate() const;
+  std::optional<double> expected_duration() const;
   // Every registered loading.
   struct Registered {
     const char* name;

@@ -9,6 +9,7 @@
 #include "quicksand/control/control.hpp"
 #include "quicksand/control/elapsed_time.hpp"
 #include "quicksand/control/loading_start.hpp"
+#include "quicksand/measure/strain.hpp"
 
 namespace qs {
 
@@ -24,6 +25,8 @@ class StrainRateControl final : public Control {
   static constexpr const char* rate_keys = "rates";
   struct Settings {
     Vec3 rates = Vec3::Zero();
+    // (Constant principal rates: eps_dev grows linearly in time.)
+    std::optional<double> eps_dev_rate() const { return deviatoric_strain(rates); }
   };
   static Settings read(JsonReader& keys);
 

@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "quicksand/control/control.hpp"
+#include "quicksand/measure/strain.hpp"
 
 namespace qs {
 
@@ -83,6 +84,10 @@ class MixedControl final : public StressServo {
   struct Settings {
     std::array<std::optional<double>, 3> target, rates;
     ServoSettings servo;
+    // A lower bound: the servoed axes counted as still.
+    std::optional<double> eps_dev_rate() const {
+      return deviatoric_strain(Vec3(rates[0].value_or(0.0), rates[1].value_or(0.0), rates[2].value_or(0.0)));
+    }
   };
   static Settings read(JsonReader& keys);
   MixedControl(const Settings& s, const System&) : StressServo(s.target, s.rates, s.servo) {}
