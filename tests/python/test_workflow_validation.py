@@ -296,7 +296,19 @@ def test_every_target_has_its_stand_in():
             f"{target}: add the stand-in file {target} at the repository root (see 'studies')"
 
 
-def test_the_plan_is_printed_under_a_dry_run(wd):
+@pytest.fixture(scope="module")
+def wd_built(tmp_path_factory) -> Path:
+    """A work directory with this checkout's engine: the plan asks it for the steps."""
+    if not DEM.exists():
+        pytest.skip("engine not built (tools/build.sh)")
+    work = _workdir(tmp_path_factory.mktemp("built"))
+    (work / "build" / "bin").mkdir(parents=True)
+    (work / "build" / "bin" / "dem").symlink_to(DEM)
+    return work
+
+
+def test_the_plan_is_printed_under_a_dry_run(wd_built):
+    wd = wd_built
     proc = snakemake(wd, "-n", "-j2", "--configfile", "config/ci.yaml")
     assert proc.returncode == 0, proc.stderr
     plan = [line for line in proc.stdout.splitlines() if line.startswith("plan:")]
@@ -308,8 +320,23 @@ def test_the_plan_is_printed_under_a_dry_run(wd):
     assert m, plan[0]
     # the CI variant's files took 7.7 MB (3 samples of 0.48-0.50 MB, 6 runs of 0.92-1.13 MB)
     assert 6 <= int(m.group(2)) <= 9
+    # the steps are the engine's: its estimate of each job, summed
+    CI = ec.load_config([str(ROOT / "config" / "config.yaml"), str(ROOT / "config" / "ci.yaml")])
+    base = sp.base_runs(CI)  # (what the default target runs)
+    runs = {spec.name: sp.run_json(CI, spec) for spec in base}
+    samples = {spec.sample.name: sp.prepare_json(CI, spec.sample) for spec in base}
+    told = je.engine_steps(str(DEM), runs, samples, 0.5 * min(CI["particles"]["diameters"]))
+    assert int(m.group(1).replace(",", "")) == sum(told.values())
     quiet = snakemake(wd, "-n", "--quiet", "--configfile", "config/ci.yaml")
     assert "plan: 9 engine jobs" in quiet.stdout
+
+
+def test_the_plan_says_when_the_engine_is_not_built_yet(wd):
+    proc = snakemake(wd, "-n", "-j2", "--configfile", "config/ci.yaml")
+    assert proc.returncode == 0, proc.stderr
+    plan = [line for line in proc.stdout.splitlines() if line.startswith("plan:")]
+    assert plan and plan[0].startswith("plan: 9 engine jobs (3 prepare, 6 shear) of 505 spheres; their steps come "
+                                       "from the engine (dem estimate), which is not built yet"), plan
 
 
 def test_disk_model_against_the_engines_files():
@@ -383,14 +410,23 @@ def test_another_analysis_interpreter_redoes_no_engine_job(tmp_path):
     assert "onsets" in jobs
 
 
-def test_step_estimates_follow_the_time_step_method():
-    """A CI-size UTC run to eps_dev 0.05 took 6 595 steps at 0.2 T_R and 2 707
-    with the contact-stiffness time step (safety 0.5)."""
+def test_the_workflow_asks_the_engine_for_the_steps(tmp_path):
+    """One `dem estimate --batch` for every job (test_engine_estimate.py holds
+    the estimates against the steps the runs take); without an engine that
+    answers, no steps rather than a guess."""
+    if not DEM.exists():
+        pytest.skip("engine not built (tools/build.sh)")
     run = {"control": {"type": "strain_rate", "rates": [1.0e-4, -5.0e-5, -5.0e-5]}, "stop": {"eps_dev": 0.05},
            "timestep": {"rayleigh_fraction": 0.2}}
-    radius = 0.5 * 0.26e-3
-    assert je.run_steps(run, radius) == pytest.approx(6595, rel=0.01)
-    run["timestep"] = {"method": "stiffness"}
-    assert je.run_steps(run, radius) == pytest.approx(2707, rel=0.2)
-    run["timestep"] = {"method": "stiffness", "stiffness": {"safety": 0.25}}
-    assert je.run_steps(run, radius) == pytest.approx(2 * 3104, rel=0.05)
+    stiff = {**run, "timestep": {"method": "stiffness", "stiffness": {"safety": 0.25}}}
+    servo = {"control": {"type": "stress", "target": [1e5, 1e5, 1e5]}, "stop": {"converged": True}}
+    told = je.engine_steps(str(DEM), {"utc": run, "stiff": stiff, "servo": servo, "bad": {"control": {"type": "x"}}},
+                           {}, 0.5 * 0.26e-3)
+    assert told[("run", "utc")] == pytest.approx(6595, rel=0.01)  # (what a CI-size run took at 0.2 T_R)
+    assert told[("run", "stiff")] == pytest.approx(told[("run", "utc")] * 0.2 / (0.85 * 0.25), rel=0.01)
+    assert told[("run", "servo")] is None and told[("run", "bad")] is None
+    fake = tmp_path / "dem"
+    fake.write_text("#!/bin/sh\nexit 3\n")
+    fake.chmod(0o755)
+    assert je.engine_steps(str(fake), {"utc": run}, {}, 1e-4) is None
+    assert je.engine_steps(str(tmp_path / "none"), {"utc": run}, {}, 1e-4) is None

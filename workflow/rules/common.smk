@@ -98,15 +98,46 @@ ASSUMED_NS = float(config["schedule"]["assumed_ns_per_particle_step"])
 ESTIMATE = os.path.relpath(Path(workflow.basedir) / "scripts" / "job_estimate.py")
 
 
-def estimate_command(name, steps):
-    """The shell command that prints a job's estimate before the job's engine starts."""
+def estimate_command(name):
+    """The start of the shell command that prints a job's estimate before the
+    job's engine starts (the rule adds the engine, the job and its config):
+    the engine that runs the job tells its steps then."""
     return (f"{SCRIPT_PY} {ESTIMATE} --results {R} --assumed {ASSUMED_NS:g} --name {name} "
-            f"--particles {N_PARTICLES} --steps {steps}")
+            f"--particles {N_PARTICLES}")
+
+
+# The engine jobs, and what `dem estimate` calls their configs.
+ENGINE_RULES = {"prepare": "prepare", "shear": "run"}
+
+
+@functools.lru_cache(maxsize=None)
+def engine_steps():
+    """{(job, name): steps or None} of every sample and run, told by the engine
+    in one call (build/bin/dem, else the installed copy); None before the
+    engine is built. Not a param of any job: the steps are advice, and a
+    rebuilt engine must not make finished jobs out of date."""
+    dem = next((d for d in (BUILD_BIN, BIN) if os.access(d, os.X_OK)), None)
+    if dem is None:
+        return None
+    return je.engine_steps(dem, {name: run_doc(name) for name in RUN_SPECS},
+                           {name: prepare_doc(name) for name in SAMPLE_SPECS}, MIN_RADIUS)
+
+
+def steps_of(job, name):
+    """The engine's estimate of job ("run" or "prepare") `name`, or None."""
+    return (engine_steps() or {}).get((job, name))
+
+
+# A scheduler's time limit for a job whose steps are not known yet (the
+# engine not built when the workflow started): a day.
+UNKNOWN_RUNTIME_MINUTES = 24 * 60
 
 
 def runtime_minutes(steps):
     """The engine time of so many steps at the assumed speed, three times over
     and ten minutes more, as a scheduler's time limit (resources.runtime)."""
+    if steps is None:
+        return UNKNOWN_RUNTIME_MINUTES
     return int(10 + 3 * je.seconds(steps, N_PARTICLES, ASSUMED_NS) / 60)
 
 
@@ -125,41 +156,56 @@ def engine_plan(dag, cores):
     """What the engine jobs about to run will cost: their count by rule, their
     steps, the engine time at the speed known now, and the disk their files
     take."""
-    jobs = [job for job in dag.needrun_jobs() if "steps" in job.params.keys()]
+    jobs = [job for job in dag.needrun_jobs() if job.rule.name in ENGINE_RULES]
     if not jobs:
         return "plan: no engine jobs to run"
     by_rule = {}
     for job in jobs:
         by_rule[job.rule.name] = by_rule.get(job.rule.name, 0) + 1
-    steps = sum(int(job.params.steps) for job in jobs)
-    ns, source = je.speed(R, ASSUMED_NS)
-    engine_seconds = je.seconds(steps, N_PARTICLES, ns)
     kinds = ", ".join(f"{n} {rule}" for rule, n in sorted(by_rule.items()))
     disk = je.Disk(R)
-    mb = sum(disk.megabytes(*job_files(job)) for job in jobs)
-    critical = je.seconds(critical_path_steps(jobs), N_PARTICLES, ns)
-    return (f"plan: {len(jobs)} engine jobs ({kinds}), {steps:,} steps of {N_PARTICLES:,} spheres: "
+    if engine_steps() is None:
+        return (f"plan: {len(jobs)} engine jobs ({kinds}) of {N_PARTICLES:,} spheres; their steps come from "
+                f"the engine (dem estimate), which is not built yet: the workflow's build job makes it, or "
+                f"`bash tools/build.sh` now, and a dry run then plans the time")
+    known = {id(job): job_steps(job) for job in jobs}
+    unknown = sum(1 for s in known.values() if s is None)
+    steps = sum(s for s in known.values() if s is not None)
+    ns, source = je.speed(R, ASSUMED_NS)
+    engine_seconds = je.seconds(steps, N_PARTICLES, ns)
+    mb = sum(disk.megabytes(*job_files(job, known[id(job)] or 0)) for job in jobs)
+    critical = je.seconds(critical_path_steps(jobs, known), N_PARTICLES, ns)
+    untold = (f" ({unknown} of them of steps the engine cannot tell before they run, not counted)"
+              if unknown else "")
+    return (f"plan: {len(jobs)} engine jobs ({kinds}){untold}, {steps:,} steps of {N_PARTICLES:,} spheres: "
             f"~{engine_seconds / 60:.1f} min of engine time at {ns:.0f} ns per particle-step ({source}), "
             f"~{engine_seconds / 60 / max(1, min(cores, len(jobs))):.1f} min with {cores} jobs at a time, "
             f"~{critical / 60:.1f} min with a core for every job (the longest sample-and-run chain); "
             f"disk ~{mb:,.0f} MB in {R}/ ({disk.source})")
 
 
-def critical_path_steps(jobs):
+def job_steps(job):
+    """The engine's estimate of a prepare or shear job of the DAG, or None."""
+    if job.rule.name == "prepare":
+        return steps_of("prepare", job.wildcards.sample)
+    return steps_of("run", job.wildcards.run)
+
+
+def critical_path_steps(jobs, known):
     """Steps of the longest chain of engine jobs (a sample's preparation, if it
     is to run, then its longest run): what bounds the wall time on a cluster
-    with a core for every job."""
-    prepares = {job.wildcards.sample: int(job.params.steps) for job in jobs if job.rule.name == "prepare"}
-    chains = [int(job.params.steps) + prepares.get(RUN_SPECS[job.wildcards.run].sample.name, 0)
+    with a core for every job. `known`: each job's steps by id (None: not known)."""
+    prepares = {job.wildcards.sample: known[id(job)] or 0 for job in jobs if job.rule.name == "prepare"}
+    chains = [(known[id(job)] or 0) + prepares.get(RUN_SPECS[job.wildcards.run].sample.name, 0)
               for job in jobs if job.rule.name != "prepare"]
     return max(chains + list(prepares.values()) + [0])
 
 
-def job_files(job):
+def job_files(job, steps):
     """(kind, modelled bytes) of an engine job's output file."""
     if job.rule.name == "prepare":
         return "sample", je.sample_bytes(N_PARTICLES)
-    return "run", je.run_bytes(run_doc(job.wildcards.run), N_PARTICLES, int(job.params.steps))
+    return "run", je.run_bytes(run_doc(job.wildcards.run), N_PARTICLES, steps)
 
 
 def plan_in_job_stats():

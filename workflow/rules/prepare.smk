@@ -22,10 +22,6 @@ rule prepare_config:
         "{params.py} {params.script:q} --write {output} --doc {params.json:q} > {log} 2>&1"
 
 
-def prepare_steps(wc):
-    return je.prepare_steps(prepare_doc(wc.sample), MIN_RADIUS)
-
-
 rule prepare:
     input:
         cfg=f"{R}/configs/prepare_{{sample}}.json",
@@ -35,16 +31,15 @@ rule prepare:
     log:
         f"{R}/logs/prepare/{{sample}}.log",
     params:
-        steps=prepare_steps,
-        estimate=lambda wc: estimate_command(f"prepare_{wc.sample}", prepare_steps(wc)),
+        estimate=lambda wc: estimate_command(f"prepare_{wc.sample}"),
     threads: config["threads"]
     # The preparations gate every shear run: they go first.
     priority: 10
     resources:
         mem_mb=2000,
-        runtime=lambda wc: runtime_minutes(prepare_steps(wc)),
+        runtime=lambda wc: runtime_minutes(steps_of("prepare", wc.sample)),
     message:
         f"Preparing sample {{wildcards.sample}} ({N_PARTICLES} spheres, "
         f"p'={config['mean_stress'] / 1e3:g} kPa) -> {{output}}; log {{log}}"
     shell:
-        "{params.estimate} && {input.dem} prepare {input.cfg} -o {output} --quiet > {log} 2>&1"
+        "{params.estimate} --dem {input.dem} prepare {input.cfg} && {input.dem} prepare {input.cfg} -o {output} --quiet > {log} 2>&1"

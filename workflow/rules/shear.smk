@@ -21,10 +21,6 @@ rule run_config:
         "{params.py} {params.script:q} --write {output} --doc {params.json:q} > {log} 2>&1"
 
 
-def shear_steps(wc):
-    return je.run_steps(run_doc(wc.run), MIN_RADIUS)
-
-
 rule shear:
     input:
         cfg=f"{R}/configs/{{run}}.json",
@@ -35,19 +31,18 @@ rule shear:
     log:
         f"{R}/logs/shear/{{run}}.log",
     params:
-        steps=shear_steps,
-        estimate=lambda wc: estimate_command(wc.run, shear_steps(wc)),
+        estimate=lambda wc: estimate_command(wc.run),
         what=lambda wc: sp.describe_run(config, RUN_SPECS[wc.run]),
     threads: config["threads"]
     priority: 5
     resources:
         mem_mb=2000,
-        runtime=lambda wc: runtime_minutes(shear_steps(wc)),
+        runtime=lambda wc: runtime_minutes(steps_of("run", wc.run)),
     message:
         "Shearing {input.sample}: {params.what} -> {output}; progress in {log}"
     shell:
         # A run stopped part-way (a kill, a full disk) continues from its
         # checkpoint when the job is run again; a checkpoint of other inputs
         # is replaced.
-        "{params.estimate} && {input.dem} run {input.cfg} --sample {input.sample} -o {output}"
+        "{params.estimate} --dem {input.dem} run {input.cfg} --sample {input.sample} && {input.dem} run {input.cfg} --sample {input.sample} -o {output}"
         " --threads {threads} --resume-if-matching > {log} 2>&1"

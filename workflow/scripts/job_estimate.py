@@ -1,13 +1,6 @@
-"""How long an engine job will take: the steps it will run, from its engine
-JSON, times the particles, times the engine's speed on this machine.
-
-Steps. A strain-rate run to eps_dev stops after eps_dev / (rate of eps_dev x
-dt) steps (constant principal rates make eps_dev grow linearly in time).
-A preparation's rate-limited stages are
-computed the same way (the fast gas compression to gas_porosity, the slow
-servo compaction from there to the target porosity) and its creep under the
-load is taken as half the compaction again (what the default protocol
-measured at 3 600 spheres); the converged protocol needs about two trials.
+"""How long an engine job will take: the steps it will run, which the engine
+tells (`dem estimate`, from the job's config: the one place that predicts
+them), times the particles, times the engine's speed on this machine.
 
 Speed. ns per particle-step measured by the engine jobs already finished in
 the results directory (run files: wall_seconds over steps x particles;
@@ -18,102 +11,50 @@ recent ones; without any, the config's `schedule.assumed_ns_per_particle_step`.
 from __future__ import annotations
 
 import glob
-import math
+import json
 import os
 import statistics
-
-E_DEFAULT, NU_DEFAULT, RHO_DEFAULT, SCALE_DEFAULT = 7.0e10, 0.3, 2650.0, 5.0e12
-
-
-# The contact-stiffness time step (timestep.method "stiffness") against the
-# Rayleigh time: a CI-size UTC run at the default safety 0.5 stepped at
-# 0.37-0.50 T_R (the engine caps it at 0.5 T_R), taking 2 707 steps where
-# 0.2 T_R took 6 595.
-STIFFNESS_DT_PER_SAFETY = 0.85
-STIFFNESS_DT_MAX = 0.5
+import subprocess
 
 
-def rayleigh_dt(engine: dict, min_radius: float) -> float:
-    """The engine's time step (docs/physics.md): a fraction of the Rayleigh time
-    of the smallest sphere, a fixed dt, or (the contact-stiffness method) the
-    fraction of the Rayleigh time its safety factor gives on average."""
-    timestep = engine.get("timestep") or {}
-    if "dt" in timestep:
-        return float(timestep["dt"])
-    material = engine.get("material") or {}
-    e = float(material.get("youngs_modulus", E_DEFAULT))
-    nu = float(material.get("poisson_ratio", NU_DEFAULT))
-    rho = float(material.get("density", RHO_DEFAULT)) * float(material.get("density_scaling", SCALE_DEFAULT))
-    g = e / (2 * (1 + nu))
-    t_r = math.pi * min_radius * math.sqrt(rho / g) / (0.1631 * nu + 0.8766)
-    if timestep.get("method") == "stiffness":
-        safety = float((timestep.get("stiffness") or {}).get("safety", 0.5))
-        return min(STIFFNESS_DT_MAX, STIFFNESS_DT_PER_SAFETY * safety) * t_r
-    return float(timestep.get("rayleigh_fraction", 0.2)) * t_r
+def engine_steps(dem: str, runs: dict, prepares: dict, min_radius: float) -> dict | None:
+    """{("run" | "prepare", name): steps or None} of the engine JSONs given
+    (None where the engine cannot tell a job's end, or refuses its config),
+    from one `dem estimate --batch`; None without an engine that answers."""
+    if not (os.path.isfile(dem) and os.access(dem, os.X_OK)):
+        return None
+    batch = json.dumps({"min_radius": min_radius, "runs": runs, "prepares": prepares})
+    try:
+        proc = subprocess.run([dem, "estimate", "--batch"], input=batch, capture_output=True, text=True,
+                              timeout=120)
+        answer = json.loads(proc.stdout) if proc.returncode == 0 else None
+    except (OSError, subprocess.SubprocessError, ValueError):
+        answer = None
+    if not isinstance(answer, dict):
+        return None
+    out = {}
+    for kind, key in (("run", "runs"), ("prepare", "prepares")):
+        for name, estimate in (answer.get(key) or {}).items():
+            out[(kind, name)] = estimate.get("steps") if isinstance(estimate, dict) else None
+    return out
 
 
-def deviatoric_rate(rates) -> float:
-    """d eps_dev / dt of constant principal strain rates (the paper's eps_dev)."""
-    e1, e2, e3 = (float(r) for r in rates)
-    return math.sqrt(((e1 - e2) ** 2 + (e1 - e3) ** 2 + (e2 - e3) ** 2) / 3.0)
-
-
-def run_steps(run: dict, min_radius: float) -> int:
-    """Steps of a `dem run` JSON (an estimate where the loading decides when to stop)."""
-    dt = rayleigh_dt(run, min_radius)
-    control, stop = run.get("control") or {}, run.get("stop") or {}
-    if "steps" in stop:
-        return int(stop["steps"])
-    if "time" in stop:
-        return int(math.ceil(float(stop["time"]) / dt))
-    kind = control.get("type", "strain_rate")
-    if kind in ("strain_rate", "mixed") and "eps_dev" in stop:
-        # (A mixed control's servoed axes count as still: a lower bound on the rate.)
-        rates = [0.0 if r is None else r for r in control.get("rates", (1e-4, -5e-5, -5e-5))]
-        rate = deviatoric_rate(rates)
-        return int(math.ceil(float(stop["eps_dev"]) / (rate * dt))) if rate > 0 else 0
-    if kind == "drained" and "eps_dev" in stop and "axial_strain" not in control:
-        # eps_dev grows about as fast as the axial strain in a drained test.
-        return int(math.ceil(float(stop["eps_dev"]) / (abs(float(control.get("axial_rate", 1e-4))) * dt)))
-    if kind == "drained" and "axial_strain" in control:
-        return int(math.ceil(float(control["axial_strain"]) / (abs(float(control.get("axial_rate", 1e-4))) * dt)))
-    if kind == "cyclic_undrained":
-        return cyclic_steps(control, dt)
-    return 0  # (a loading whose end the estimate cannot tell)
-
-
-# A cyclic test's half cycles before liquefaction span about this axial
-# strain at 100 kPa (the densest default sample's at CSR 0.2: 3e-4), and a
-# run needs about this many cycles when it liquefies early.
-CYCLIC_HALF_CYCLE_STRAIN = 3e-4
-CYCLIC_TYPICAL_CYCLES = 10
-
-
-def cyclic_steps(control: dict, dt: float) -> int:
-    """A rough estimate of a cyclic test's steps: its cycles at small strain
-    (up to max_cycles), then the large-strain cycles that reach the double
-    amplitude."""
-    rate = float(control.get("rate", 1e-5))
-    cycles = min(int(control.get("max_cycles", 50)), CYCLIC_TYPICAL_CYCLES)
-    double_amplitude = float((control.get("liquefaction") or {}).get("double_amplitude", 0.05))
-    strain = cycles * 2 * CYCLIC_HALF_CYCLE_STRAIN + 2 * double_amplitude
-    return int(math.ceil(strain / (rate * dt)))
-
-
-def prepare_steps(prep: dict, min_radius: float) -> int:
-    """Steps of a `dem prepare` JSON (all trials)."""
-    dt = rayleigh_dt(prep, min_radius)
-    p = prep.get("prepare") or {}
-    n0 = float(p.get("initial_porosity", 0.65))
-    n_gas = float(p.get("gas_porosity", 0.55))
-    target = float(prep.get("target_porosity", 0.42))
-    gas_rate = float(p.get("gas_rate", 5e-4))
-    max_rate = float((p.get("servo") or {}).get("max_rate", 2e-5))
-    # Isotropic compression at rate r per axis shrinks the volume by exp(-3 r t).
-    gas = math.log((1 - n_gas) / (1 - n0)) / (3 * gas_rate * dt)
-    compaction = math.log((1 - target) / (1 - n_gas)) / (3 * max_rate * dt)
-    trials = 1 if p.get("compaction_friction") is not None or p.get("protocol", "arrested") == "arrested" else 2
-    return int(trials * (max(gas, 0.0) + 1.5 * max(compaction, 0.0)))
+def job_steps(dem: str, job: str, config: str, sample: str | None = None) -> tuple[int | None, str]:
+    """(steps, why none) of one engine job, from its config file (and a run's
+    sample), asked of the engine that will run it."""
+    command = [dem, "estimate", job, config] + (["--sample", sample] if sample else [])
+    try:
+        proc = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    except (OSError, subprocess.SubprocessError) as exc:
+        return None, f"the engine could not be asked: {exc}"
+    if proc.returncode != 0:
+        lines = (proc.stderr or proc.stdout).strip().splitlines()
+        return None, lines[-1] if lines else f"dem estimate exited with {proc.returncode}"
+    try:
+        steps = json.loads(proc.stdout).get("steps")
+    except (ValueError, AttributeError):
+        return None, "dem estimate answered no JSON"
+    return (int(steps), "") if steps is not None else (None, "its end cannot be told before it runs")
 
 
 def measured_speed(results: str, newest: int = 6) -> float | None:
@@ -257,6 +198,8 @@ def describe(name: str, steps: int, particles: int, ns: float, source: str) -> s
 
 
 def main(argv=None) -> int:
+    """Print an engine job's estimate as it starts; never fails the job (an
+    estimate is advice)."""
     import argparse
 
     ap = argparse.ArgumentParser(description="Print an engine job's time estimate (before the job runs).")
@@ -264,10 +207,17 @@ def main(argv=None) -> int:
     ap.add_argument("--assumed", type=float, required=True, help="ns per particle-step without a measurement")
     ap.add_argument("--name", required=True)
     ap.add_argument("--particles", type=int, required=True)
-    ap.add_argument("--steps", type=int, required=True)
+    ap.add_argument("--dem", required=True, help="the engine that will run the job")
+    ap.add_argument("job", choices=("run", "prepare"))
+    ap.add_argument("config", help="the job's engine JSON")
+    ap.add_argument("--sample", help="a run's sample")
     a = ap.parse_args(argv)
+    steps, why = job_steps(a.dem, a.job, a.config, a.sample)
+    if steps is None:
+        print(f"estimate: {a.name}: not available ({why})", flush=True)
+        return 0
     ns, source = speed(a.results, a.assumed)
-    print(describe(a.name, a.steps, a.particles, ns, source), flush=True)
+    print(describe(a.name, steps, a.particles, ns, source), flush=True)
     return 0
 
 
