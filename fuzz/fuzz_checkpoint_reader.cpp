@@ -77,7 +77,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!verify && !walked) break;  // (the reader would reach objects the walk did not)
     qs::CheckpointReadOptions options;
     options.verify_checksum = verify;
-    qs::fuzz::expect_load_or_error([&] { (void)qs::read_checkpoint(path, *config, std::nullopt, options); });
+    qs::fuzz::expect_load_or_error([&] {
+      qs::Stepper stepper;
+      (void)qs::read_checkpoint(path, *config, std::nullopt, stepper, options);
+    });
     const ssize_t open = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
     if (open != 0) {
       std::fprintf(stderr, "fuzz: %zd HDF5 objects left open after read_checkpoint\n", open);

@@ -50,7 +50,10 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   qs::fuzz::write_input(path, data, size);
-  qs::fuzz::expect_load_or_error([&] { (void)qs::load_sample(path, qs::EngineSettings{}); });
+  qs::fuzz::expect_load_or_error([&] {
+    qs::Stepper stepper;
+    (void)qs::load_sample(path, qs::EngineSettings{}, stepper);
+  });
   const ssize_t open = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
   if (open != 0) {
     std::fprintf(stderr, "fuzz: %zd HDF5 objects left open after load_sample\n", open);

@@ -14,6 +14,7 @@
 #include "quicksand/measure/coordination.hpp"
 #include "quicksand/prepare.hpp"
 #include "quicksand/replicate.hpp"
+#include "quicksand/stepper.hpp"
 #include "quicksand/workload_bench.hpp"
 
 namespace qs {
@@ -25,12 +26,13 @@ namespace {
 System quick_sample(const EngineSettings& engine) {
   const std::vector<double> d{0.25e-3, 0.26e-3, 0.27e-3, 0.28e-3, 0.29e-3, 0.30e-3, 0.31e-3, 0.32e-3, 0.33e-3};
   const std::vector<std::int64_t> n{2, 20, 220, 870, 1376, 870, 220, 20, 2};
-  System s = make_gas(radii_from_distribution(d, n, 1), 0.7, engine, 1);
+  Stepper stepper;
+  System s = make_gas(radii_from_distribution(d, n, 1), 0.7, engine, 1, stepper);
   s.material.friction = 0.3;
   ServoSettings servo;
   servo.hold_steps = 50;
   servo.unbalanced_tolerance = 0.05;
-  equilibrate(s, 1e5, servo, 100000, true, "bench sample");
+  equilibrate(s, stepper, 1e5, servo, 100000, true, "bench sample");
   s.material.friction = engine.material.friction;
   return s;
 }
@@ -66,19 +68,21 @@ int bench_command(const BenchOptions& o) {
       throw Error(std::string("bench: --tangential: ") + e.what());
     }
   omp_set_num_threads(o.threads.value_or(1));
-  System base = o.sample_path.empty() ? quick_sample(engine) : load_sample(o.sample_path, engine);
-  System s = replicate(base, o.replicate);
+  Stepper base_stepper;
+  System base = o.sample_path.empty() ? quick_sample(engine) : load_sample(o.sample_path, engine, base_stepper);
+  Stepper stepper;  // the timed one
+  System s = replicate(base, o.replicate, stepper);
   const long rss_before = peak_rss_kib();
   StrainRateControl utc(Vec3(1e-4, -5e-5, -5e-5), s.cell.h(), s.step);
   // As a run steps between its outputs: unmeasured steps (no per-pair
   // results stored), but the last (the contact count below measures).
-  for (int i = 0; i < 50; ++i) s.advance(utc, false);  // warm-up
-  s.stepper().phases.reset(static_cast<std::size_t>(omp_get_max_threads()));
+  for (int i = 0; i < 50; ++i) stepper.advance(s, utc, false);  // warm-up
+  stepper.phases.reset(static_cast<std::size_t>(omp_get_max_threads()));
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::int64_t i = 0; i < o.steps; ++i) s.advance(utc, i + 1 == o.steps);
+  for (std::int64_t i = 0; i < o.steps; ++i) stepper.advance(s, utc, i + 1 == o.steps);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const StepPhases phases = s.stepper().phases;  // the timed steps' alone
-  s.stepper().phases = StepPhases{};
+  const StepPhases phases = stepper.phases;  // the timed steps' alone
+  stepper.phases = StepPhases{};
   const Coordination c = coordination(s);
   const double n = static_cast<double>(s.particles.size());
   std::printf(
@@ -91,7 +95,7 @@ int bench_command(const BenchOptions& o) {
   // pairs side by side), which a short timed stretch may not reach: one
   // more, untimed, and a step after it.
   s.neighbors.build(s.particles, s.cell);
-  s.advance(utc);
+  stepper.advance(s, utc);
   std::printf("ns_per_particle_step %.2f  steps_per_s %.1f  peak_rss_per_particle_bytes %.0f\n",
               secs * 1e9 / (n * static_cast<double>(o.steps)), static_cast<double>(o.steps) / secs,
               std::max(rss_before, peak_rss_kib()) * 1024.0 / n);

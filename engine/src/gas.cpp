@@ -21,7 +21,7 @@ std::vector<double> radii_from_distribution(const std::vector<double>& diameters
 }
 
 System make_gas(const std::vector<double>& radii, double gas_porosity, const EngineSettings& engine,
-                std::uint64_t seed) {
+                std::uint64_t seed, Stepper& stepper) {
   System s;
   s.material = engine.material;
   s.contact = engine.contact;
@@ -85,7 +85,7 @@ System make_gas(const std::vector<double>& radii, double gas_porosity, const Eng
   s.timestep = engine.timestep;
   s.dt = engine.timestep.resolve(s.material, s.particles.min_radius());
   s.neighbors.skin = engine.neighbor.skin(s.particles);
-  s.initialize();
+  stepper.initialize(s);
   if (s.timestep.adaptive()) s.adapt_time_step();
   return s;
 }

@@ -8,6 +8,7 @@
 #include "quicksand/io/hdf5.hpp"
 #include "quicksand/io/sample.hpp"
 #include "quicksand/printable.hpp"
+#include "quicksand/stepper.hpp"
 #include "quicksand/timestep.hpp"
 
 namespace qs {
@@ -42,7 +43,8 @@ void print_time_steps(const std::string& path, const std::string& config_text, b
   } catch (const Error&) {
     return;  // (a config this engine cannot read: nothing to say)
   }
-  const System s = load_sample(path, engine);
+  Stepper stepper;
+  const System s = load_sample(path, engine, stepper);
   const double t_r = rayleigh_time(s.material, s.particles.min_radius());
   const StiffnessLimit limit = stiffness_limit(s);
   std::printf("time step: Rayleigh time T_R %.4g s; the contacts' limit %.4g s = %.3f T_R (particle %zu, %s)\n",

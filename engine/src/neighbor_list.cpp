@@ -7,6 +7,16 @@
 
 namespace qs {
 
+namespace {
+// Layouts are numbered across all lists, so that a number names one list's
+// pairs (and its copies') in the whole process.
+std::uint64_t new_layout() {
+  static std::atomic<std::uint64_t> last{0};
+  return ++last;
+}
+}  // namespace
+
+
 bool NeighborList::PairKey::operator<(const PairKey& o) const {
   return j != o.j ? j < o.j : k < o.k;
 }
@@ -48,7 +58,7 @@ void NeighborList::build(Particles& p, const Cell& cell) {
   second.swap(w.second);
   shift.swap(w.shift);
   touching.swap(w.touching);
-  ++layout;
+  layout = new_layout();
   set_reference(p.s, h);
   refresh(p, cell);
   ++builds;
@@ -238,7 +248,7 @@ void NeighborList::restore(const Particles& p, const Cell& cell, std::vector<std
   shift = std::move(k);
   state = std::move(states);
   touching = std::move(touching_now);
-  ++layout;
+  layout = new_layout();
   max_radius_ = p.size() ? p.max_radius() : 0.0;
   set_reference(p.s, cell.h());
   refresh(p, cell);

@@ -23,7 +23,7 @@
 
 namespace qs {
 
-ServoOutcome equilibrate(System& s, double mean_stress, const ServoSettings& servo_settings,
+ServoOutcome equilibrate(System& s, Stepper& stepper, double mean_stress, const ServoSettings& servo_settings,
                          std::int64_t max_steps, bool quiet, const std::string& label, const LoadWatch& watch) {
   std::array<std::optional<double>, 3> target{mean_stress, mean_stress, mean_stress}, rates{};
   StressServo servo(target, rates, servo_settings);
@@ -37,7 +37,7 @@ ServoOutcome equilibrate(System& s, double mean_stress, const ServoSettings& ser
   while (out.steps < max_steps && !servo.converged()) {
     // (The servo asks for the steps it measures itself.)
     const std::int64_t next = out.steps + 1;
-    s.advance(servo, next == max_steps || reports(next) || watched(next));
+    stepper.advance(s, servo, next == max_steps || reports(next) || watched(next));
     ++out.steps;
     if (watched(out.steps) && watch(s, mean_contact_stress(s))) {
       out.stopped = true;
@@ -59,13 +59,13 @@ namespace {
 // Fast isotropic compression of the sparse gas (no structure forms in it)
 // down to `until_porosity`, or until its contact stress reaches
 // `until_stress`; returns the steps taken.
-std::int64_t compress_gas(System& s, double rate, double until_porosity, double until_stress,
+std::int64_t compress_gas(System& s, Stepper& stepper, double rate, double until_porosity, double until_stress,
                           std::int64_t max_steps) {
   StrainRateControl gas(Vec3::Constant(rate), s.cell.h(), s.step);
   std::int64_t steps = 0;
   // (Every step measured: the stage is short, and it may end at any step.)
   while (steps < max_steps && porosity(s) > until_porosity && mean_contact_stress(s) < until_stress) {
-    s.advance(gas, true);
+    stepper.advance(s, gas, true);
     ++steps;
   }
   return steps;
@@ -89,11 +89,15 @@ void quench(System& s) {
   for (Vec3& w : s.particles.omega) w.setZero();
 }
 
+// One trial: its own gas, stepped by its own Stepper through the gas, the
+// compaction and the equilibrations. `keep`, when given, takes the system
+// and where its steps' wall time went.
 PrepareTrial run_trial(const PrepareConfig& c, const std::vector<double>& radii, double mu_c, bool quiet,
-                       System* keep) {
+                       System* keep, StepPhases* keep_phases) {
   const auto start = std::chrono::steady_clock::now();
   const PrepareSettings& ps = c.prepare;
-  System s = make_gas(radii, ps.initial_porosity, c.engine, c.seed);
+  Stepper stepper;
+  System s = make_gas(radii, ps.initial_porosity, c.engine, c.seed, stepper);
   PrepareTrial t;
   t.compaction_friction = mu_c;
   char label[64];
@@ -101,7 +105,7 @@ PrepareTrial run_trial(const PrepareConfig& c, const std::vector<double>& radii,
   s.material.friction = mu_c;
   s.material.damping_ratio = ps.damping_ratio;
   const std::int64_t gas_steps =
-      compress_gas(s, ps.gas_rate, ps.gas_porosity, ps.gas_stress_fraction * c.mean_stress, ps.max_steps);
+      compress_gas(s, stepper, ps.gas_rate, ps.gas_porosity, ps.gas_stress_fraction * c.mean_stress, ps.max_steps);
   // The compaction: the servo to the target stress with mu_c. Once the
   // packing carries arrest_stress_fraction of it, it is loaded; an arrested
   // compaction ends when a loaded packing, creeping denser under the load,
@@ -116,7 +120,7 @@ PrepareTrial run_trial(const PrepareConfig& c, const std::vector<double>& radii,
     if (t.load_porosity == 0.0) t.load_porosity = n;
     return arrest && n <= *c.target_porosity;
   };
-  const ServoOutcome a = equilibrate(s, c.mean_stress, ps.servo, ps.max_steps, quiet, label, watch);
+  const ServoOutcome a = equilibrate(s, stepper, c.mean_stress, ps.servo, ps.max_steps, quiet, label, watch);
   t.arrested = a.stopped;
   t.compaction_porosity = porosity(s);
   // Re-equilibrate with the shearing friction but still the preparation's
@@ -125,14 +129,14 @@ PrepareTrial run_trial(const PrepareConfig& c, const std::vector<double>& radii,
   // Damping does not enter the static state, so it is set back afterwards.
   s.material.friction = c.engine.material.friction;
   std::snprintf(label, sizeof label, "re-equilibration mu=%.3f", s.material.friction);
-  const ServoOutcome b = equilibrate(s, c.mean_stress, ps.servo, ps.max_steps, quiet, label);
+  const ServoOutcome b = equilibrate(s, stepper, c.mean_stress, ps.servo, ps.max_steps, quiet, label);
   // At rest, then held again: the servo's criteria must hold without the
   // vibration too (a loose packing's residual imbalance sets some of it
   // moving again: quenched again then, a few times at most).
   ServoOutcome held;
   for (int quench_round = 0; quench_round < kQuenchRounds; ++quench_round) {
     quench(s);
-    const ServoOutcome h = equilibrate(s, c.mean_stress, ps.servo, ps.max_steps, quiet, "at rest");
+    const ServoOutcome h = equilibrate(s, stepper, c.mean_stress, ps.servo, ps.max_steps, quiet, "at rest");
     held.steps += h.steps;
     held.converged = h.converged;
     if (h.converged && s.kinetic_energy() < kMaxKineticEnergyRatio * s.elastic_energy()) break;
@@ -162,6 +166,7 @@ PrepareTrial run_trial(const PrepareConfig& c, const std::vector<double>& radii,
                  static_cast<long long>(b.steps), static_cast<long long>(held.steps), t.seconds,
                  t.converged ? "" : " (not converged)");
   if (keep) *keep = std::move(s);
+  if (keep_phases) *keep_phases = std::move(stepper.phases);
   return t;
 }
 
@@ -171,12 +176,15 @@ PrepareResult prepare_sample(const PrepareConfig& c, bool quiet) {
   const auto radii = radii_from_distribution(c.diameters, c.counts, c.seed);
   PrepareResult r;
   std::vector<System> systems;
+  std::vector<StepPhases> phases;
   const bool arrested = c.prepare.protocol == CompactionEnd::arrested;
   const double aim_offset = arrested ? c.prepare.arrest_margin : 0.0;
   auto trial = [&](double mu) {
     System s;
-    r.trials.push_back(run_trial(c, radii, mu, quiet, &s));
+    StepPhases p;
+    r.trials.push_back(run_trial(c, radii, mu, quiet, &s, &p));
     systems.push_back(std::move(s));
+    phases.push_back(std::move(p));
     const PrepareTrial& t = r.trials.back();
     return trial_porosity(t.porosity, t.arrested, c.target_porosity.value_or(t.porosity), aim_offset);
   };
@@ -188,6 +196,7 @@ PrepareResult prepare_sample(const PrepareConfig& c, bool quiet) {
                                              c.prepare.friction_max.value_or(c.engine.material.friction), trial);
   }
   r.system = std::move(systems[r.chosen]);
+  r.phases = std::move(phases[r.chosen]);
   return r;
 }
 

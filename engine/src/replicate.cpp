@@ -10,7 +10,7 @@
 
 namespace qs {
 
-System replicate(const System& base, int k) {
+System replicate(const System& base, int k, Stepper& stepper) {
   if (k < 1) throw Error("replicate: k must be >= 1, got " + std::to_string(k));
   if (k == 1) return base;
   base.pair_results();  // (the state complete: not half a kick behind)
@@ -86,7 +86,7 @@ System replicate(const System& base, int k) {
   if (touching != base_touching * static_cast<std::size_t>(k * k * k))
     throw Error("internal error: replicate found " + std::to_string(touching) + " touching pairs' histories, not " +
                 std::to_string(k * k * k) + " x " + std::to_string(base_touching));
-  s.compute_forces(0.0);  // with the histories
+  stepper.compute_forces(s, 0.0);  // with the histories
   return s;
 }
 

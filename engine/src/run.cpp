@@ -16,6 +16,7 @@
 #include "quicksand/measure/registry.hpp"
 #include "quicksand/run_end_check.hpp"
 #include "quicksand/run_loop.hpp"
+#include "quicksand/stepper.hpp"
 #include "quicksand/stop_signals.hpp"
 
 namespace qs {
@@ -103,15 +104,18 @@ int run_command(const RunOptions& opt) {
 
   // The sample, when given: a fresh start's state, and what a checkpoint's
   // run must have started from.
+  // One Stepper for the run: it evaluates the loaded state's forces and
+  // steps it (its balance and timers carry through).
+  Stepper stepper;
   std::optional<System> sample;
   std::optional<SampleIdentity> sample_id;
   if (!opt.sample_path.empty()) {
-    sample = load_sample(opt.sample_path, cfg.engine);
+    sample = load_sample(opt.sample_path, cfg.engine, stepper);
     sample_id = SampleIdentity{opt.sample_path, state_digest(*sample)};
   }
   std::optional<ResumedRun> resumed;
   if (!opt.restart && (opt.resume || opt.resume_if_matching))
-    resumed = resume_from_checkpoint(checkpoint, cfg, sample_id,
+    resumed = resume_from_checkpoint(checkpoint, cfg, sample_id, stepper,
                                      opt.resume ? RefusedCheckpoint::fail : RefusedCheckpoint::start_from_sample);
   const bool resuming = resumed.has_value();
   RunState state = start_state(resumed, sample, sample_id, cfg);
@@ -123,8 +127,8 @@ int run_command(const RunOptions& opt) {
 
   const RunLoopSettings settings{cfg, threads, checkpoint, opt.quiet,
                                  std::filesystem::path(opt.output_path).stem().string()};
-  RunLoop loop(state, settings, resuming, times);
-  if (opt.times) sys.stepper().phases.reset(static_cast<std::size_t>(threads));
+  RunLoop loop(state, stepper, settings, resuming, times);
+  if (opt.times) stepper.phases.reset(static_cast<std::size_t>(threads));
   if (const int stopped_by_signal = loop.run()) return stopped_by_signal;
   const auto write_started = std::chrono::steady_clock::now();
   write_output(opt.output_path, checkpoint, loop.run_file());
@@ -133,7 +137,7 @@ int run_command(const RunOptions& opt) {
     times.final_write = seconds_since(write_started);
     times.total = seconds_since(started);
     times.particles = sys.particles.size();
-    times.phases = sys.stepper().phases;
+    times.phases = stepper.phases;
     *opt.times = times;
   }
   return 0;

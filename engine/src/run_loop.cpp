@@ -34,9 +34,11 @@ void check_sane(const Observables& o, const System& s, const GuardSettings& guar
 
 }  // namespace
 
-RunLoop::RunLoop(RunState& state, const RunLoopSettings& settings, bool resuming, RunTimes& times)
+RunLoop::RunLoop(RunState& state, Stepper& stepper, const RunLoopSettings& settings, bool resuming,
+                 RunTimes& times)
     : s_(state),
       sys_(state.system),
+      stepper_(stepper),
       settings_(settings),
       stop_(settings.config.stop),
       times_(times),
@@ -70,7 +72,7 @@ int RunLoop::run() {
                                   progress_.elapsed_seconds() - last_checkpoint_ >=
                                       settings_.config.checkpoint.every_seconds;
     const auto step_started = std::chrono::steady_clock::now();
-    sys_.advance(*s_.control, measured_after(checkpoint_after));
+    stepper_.advance(sys_, *s_.control, measured_after(checkpoint_after));
     times_.stepping += seconds_since(step_started);
     ++times_.steps;
     eps_dev_ = current_eps_dev();

@@ -31,6 +31,13 @@ inline void add_pair(const System& s, const PairResults& r, std::uint32_t i, std
 }  // namespace
 
 
+void Stepper::initialize(System& s, bool state_restored) {
+  if (!(s.dt > 0.0)) throw Error("system: time step must be positive");
+  if (state_restored && s.results_.force.size() == s.neighbors.size()) return;
+  s.neighbors.build(s.particles, s.cell);
+  compute_forces(s, 0.0);
+}
+
 void Stepper::kick(System& s, double half_dt) {
   on_each_thread([&](std::size_t threads, std::size_t t) { half_kick(s.particles, own_particles(s, threads, t), half_dt); });
 }
@@ -58,8 +65,8 @@ void Stepper::advance(System& s, Control& control, bool measured) {
     const double started = omp_get_wtime();
     const ThreadRange mine = own_particles(s, threads, t);
     const DriftMaxima m =
-        tracked ? kick_and_drift<true>(p, mine, dt, pending_half_kick_, dt_h_inv_entries, h_entries, s_build, s_refresh)
-                : kick_and_drift<false>(p, mine, dt, pending_half_kick_, dt_h_inv_entries, h_entries, nullptr, nullptr);
+        tracked ? kick_and_drift<true>(p, mine, dt, s.pending_half_kick, dt_h_inv_entries, h_entries, s_build, s_refresh)
+                : kick_and_drift<false>(p, mine, dt, s.pending_half_kick, dt_h_inv_entries, h_entries, nullptr, nullptr);
     if (StepPhases::Thread* timed = phases.of(t)) timed->kick_drift += omp_get_wtime() - started;
     return m;
   };
@@ -101,14 +108,14 @@ void Stepper::advance(System& s, Control& control, bool measured) {
     neighbors.build(p, cell);
   else if (due == NeighborList::Due::refresh)
     neighbors.refresh(p, cell);
-  pending_half_kick_ = 0.0;
+  s.pending_half_kick = 0.0;
   const double forces_started = omp_get_wtime();
   forces_then_kick(s, dt, complete, complete);
   if (phases.timing()) {
     phases.between += forces_started - drifted;
     phases.force_region += omp_get_wtime() - forces_started;
   }
-  if (!complete) pending_half_kick_ = 0.5 * dt;
+  if (!complete) s.pending_half_kick = 0.5 * dt;
   ++s.step;
   s.time += dt;
   // (At the step's end, so that what looks one step ahead, the run's output
@@ -135,8 +142,8 @@ ThreadRange Stepper::own_particles(const System& s, std::size_t threads, std::si
 }
 
 void Stepper::compute_forces(System& s, double history_dt) {
-  if (pending_half_kick_ != 0.0) kick(s, pending_half_kick_);
-  pending_half_kick_ = 0.0;
+  if (s.pending_half_kick != 0.0) kick(s, s.pending_half_kick);
+  s.pending_half_kick = 0.0;
   forces_then_kick(s, history_dt, false, true);
 }
 
@@ -144,7 +151,7 @@ void Stepper::forces_then_kick(System& s, double history_dt, bool kick_after, bo
   // The per-pair results of pairs that are apart stay zero from step to
   // step; they are set to zero once for every new numbering of the pairs.
   PairResults& r = s.results_;
-  if (pair_layout_ != s.neighbors.layout || r.force.size() != s.neighbors.size()) {
+  if (s.results_layout_ != s.neighbors.layout || r.force.size() != s.neighbors.size()) {
     const std::size_t m = s.neighbors.size();
     // With room to spare: the list's size drifts from build to build, and
     // growing by exactly what is needed would touch fresh pages each time.
@@ -157,7 +164,7 @@ void Stepper::forces_then_kick(System& s, double history_dt, bool kick_after, bo
     r.force.assign(m, Vec3::Zero());
     r.overlap.assign(m, 0.0);
     r.moment.assign(m, Vec3::Zero());
-    pair_layout_ = s.neighbors.layout;
+    s.results_layout_ = s.neighbors.layout;
   }
   thread_plan(s);
   const bool planned = pair_forces(s, history_dt, kick_after, pair_results);

@@ -6,15 +6,8 @@
 
 namespace qs {
 
-void System::initialize(bool state_restored) {
-  if (!(dt > 0.0)) throw Error("system: time step must be positive");
-  if (state_restored && results_.force.size() == neighbors.size()) return;
-  neighbors.build(particles, cell);
-  compute_forces(0.0);
-}
-
 void System::require_complete(const char* what) const {
-  if (!complete_)
+  if (!complete())
     throw Error(std::string("internal error: ") + what + " was measured after step " + std::to_string(step) +
                 ", which was advanced without measurements (its pair results and closing half kick left out)");
 }

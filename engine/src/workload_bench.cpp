@@ -122,7 +122,7 @@ void workload_bench(const BenchOptions& o, const System& sample) {
               "(target %.3f)\n",
               ns_per_particle_step(seconds, steps, r.system.particles.size()), static_cast<unsigned long long>(steps),
               r.trials.size(), seconds, r.trials[r.chosen].porosity, *pc.target_porosity);
-  print_steps_breakdown("workload prepare (the chosen trial's steps)", r.system.stepper().phases,
+  print_steps_breakdown("workload prepare (the chosen trial's steps)", r.phases,
                         static_cast<std::uint64_t>(r.trials[r.chosen].steps));
 }
 

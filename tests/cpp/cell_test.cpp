@@ -28,7 +28,8 @@ TEST(Cell, PureVelocityGradientLeavesFractionalCoordinatesBitFixed) {
   const Mat3 h0 = side * Mat3::Identity();
   for (int variant = 0; variant < 2; ++variant) {
     System s = sparse_spheres(h0);
-    s.initialize();
+    Stepper stepper;
+    stepper.initialize(s);
     const std::vector<Vec3> s0 = s.particles.s;
     // Rates scaled so the 20000 steps reach strains of ~0.05.
     const double scale = 0.05 / (20000 * s.dt);
@@ -40,7 +41,7 @@ TEST(Cell, PureVelocityGradientLeavesFractionalCoordinatesBitFixed) {
       L << 0.3, 0.2, -0.1, 0.05, -0.1, 0.15, 0.1, -0.2, -0.2;
       control = std::make_unique<ConstantGradient>(L * scale);
     }
-    for (int k = 0; k < 20000; ++k) s.advance(*control);
+    for (int k = 0; k < 20000; ++k) stepper.advance(s, *control);
     EXPECT_GT((s.cell.h() - h0).norm(), 1e-3 * h0.norm()) << "the cell did not deform";
     for (std::size_t i = 0; i < s0.size(); ++i) {
       EXPECT_EQ(std::memcmp(s.particles.s[i].data(), s0[i].data(), sizeof(double) * 3), 0)
@@ -56,14 +57,15 @@ TEST(Cell, UndrainedPathsKeepVolumeToRoundOff) {
   Mat3 h0 = side * Mat3::Identity();
   for (const Vec3& rates : {Vec3(1e-4, -5e-5, -5e-5), Vec3(1e-4, 0.0, -1e-4)}) {
     System s = sparse_spheres(h0);
-    s.initialize();
+    Stepper stepper;
+    stepper.initialize(s);
     // Speed up time so the 1e5 steps reach a strain of ~0.3 (the paper's end).
     const Vec3 fast = rates * (0.3 / (1e-4 * 1e5 * s.dt));
     StrainRateControl control(fast, h0, 0);
     const double v0 = s.cell.volume();
     double worst = 0.0;
     for (int k = 0; k < 100000; ++k) {
-      s.advance(control);
+      stepper.advance(s, control);
       worst = std::max(worst, std::abs(s.cell.volume() / v0 - 1.0));
     }
     const Vec3 L = s.cell.h().diagonal().cwiseQuotient(h0.diagonal());
@@ -130,12 +132,13 @@ TEST(Cell, ContactAcrossPeriodicBoundaryEqualsContactInside) {
     for (auto& v : sfrac) x.push_back(h0 * v);
     System s = make_system(mat, law ? with_law("mindlin_noslip") : with_law("mindlin_deresiewicz"),
                            {r, r, r, r}, x, h0, dt, 0.2 * r);
+    Stepper stepper;
     for (int p : {0, 2}) {
       s.particles.u[p] = Vec3(0.5 * v, 0.3 * v, -0.1 * v);
       s.particles.u[p + 1] = Vec3(-0.5 * v, -0.3 * v, 0.1 * v);
       s.particles.omega[p] = Vec3(0.1, -0.2, 0.3) * v / r;
     }
-    s.initialize();
+    stepper.initialize(s);
     Mat3 L;
     L << -0.5, 0.3, 0.0, 0.2, 0.25, -0.1, 0.0, 0.1, 0.25;
     L *= 1e-2 / (4000 * dt);  // a strain of ~1e-2 over the run; |L d| ~ v
@@ -143,7 +146,7 @@ TEST(Cell, ContactAcrossPeriodicBoundaryEqualsContactInside) {
     double worst = 0.0, fmax = 0.0;
     int touching = 0;
     for (int k = 0; k < 4000; ++k) {
-      s.advance(control);
+      stepper.advance(s, control);
       const long a = find_pair(s, 0, 1), b = find_pair(s, 2, 3);
       ASSERT_GE(a, 0);
       ASSERT_GE(b, 0);

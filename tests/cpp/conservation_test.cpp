@@ -39,7 +39,8 @@ TEST(Conservation, FrictionlessElasticPackingConservesEnergyAndMomentum) {
   // 1e-3 at a Rayleigh fraction of 0.1 here, 4x less at half the step);
   // 0.02 brings it well under 1e-4.
   System s = dense_packing(mat, with_law("mindlin_deresiewicz"), ps, 0.02);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   FixedCell fixed;
   const double E0 = s.kinetic_energy() + s.elastic_energy();
   const double K0 = s.kinetic_energy();
@@ -48,7 +49,7 @@ TEST(Conservation, FrictionlessElasticPackingConservesEnergyAndMomentum) {
   double worst_e = 0.0, worst_p = 0.0, budget = 0.0;
   std::size_t min_c = 1000, max_c = 0;
   for (int k = 1; k <= 100000; ++k) {
-    s.advance(fixed);
+    stepper.advance(s, fixed);
     budget += roundoff_budget(s);
     ASSERT_LE(s.fluctuation_momentum().norm(), budget) << "momentum drift beyond round-off at step " << k;
     if (k % 10 == 0) {
@@ -75,12 +76,13 @@ TEST(Conservation, FrictionalDampedPackingConservesMomentumAndDissipates) {
   ps.w_rms = 1.0e-6 / ps.r;
   for (ContactModel law : {with_law("mindlin_noslip"), with_law("mindlin_deresiewicz")}) {
     System s = dense_packing(mat, law, ps, 0.1);
-    s.initialize();
+    Stepper stepper;
+    stepper.initialize(s);
     FixedCell fixed;
     const double E0 = s.kinetic_energy() + s.elastic_energy();
     double worst_p = 0.0, budget = 0.0;
     for (int k = 1; k <= 20000; ++k) {
-      s.advance(fixed);
+      stepper.advance(s, fixed);
       budget += roundoff_budget(s);
       ASSERT_LE(s.fluctuation_momentum().norm(), budget) << "momentum drift beyond round-off at step " << k;
       if (k % 10 == 0) worst_p = std::max(worst_p, s.fluctuation_momentum().norm() / momentum_scale(s));

@@ -65,6 +65,7 @@ TEST_P(ContactPipeline, ForcesAndTorquesMatchTheFormulas) {
   const double r = 0.15e-3;
   const double dt = 0.2 * rayleigh(mat, r);
   System s = two_spheres(mat, cs.law, r, 1.2 * r, -2e-3 * r, 14.0 * r, dt);
+  Stepper stepper;
   // Tilt the pair so no axis is special.
   const Vec3 c = s.cell.to_cartesian(0.5 * (s.particles.s[0] + s.particles.s[1]));
   const Vec3 n = Vec3(0.6, -0.48, 0.64).normalized();
@@ -77,7 +78,7 @@ TEST_P(ContactPipeline, ForcesAndTorquesMatchTheFormulas) {
   s.particles.omega[0] = Vec3(0.3, -0.2, 0.5) * v / r;
   s.particles.omega[1] = Vec3(-0.1, 0.4, 0.2) * v / r;
   s.neighbors.build(s.particles, s.cell);
-  s.compute_forces(dt);  // a fresh contact: one history increment
+  stepper.compute_forces(s, dt);  // a fresh contact: one history increment
   const long pc = find_pair(s, 0, 1);
   ASSERT_GE(pc, 0);
   EXPECT_EQ(static_cast<bool>(s.neighbors.state[pc].sliding), cs.sliding);
@@ -110,6 +111,7 @@ TEST(ContactPipelineBits, SameBitsAsTheEigenExpressionWithAFullVelocityGradient)
   int compared = 0;
   for (int trial = 0; trial < 300; ++trial) {
     System s = two_spheres(mat, with_law("mindlin_noslip"), r, 1.2 * r, -2e-3 * r, 14.0 * r, dt);
+    Stepper stepper;
     const Vec3 c = s.cell.to_cartesian(0.5 * (s.particles.s[0] + s.particles.s[1]));
     const Vec3 dir = Vec3(uni(rng), uni(rng), uni(rng)).normalized();
     const double dist = 2.2 * r - (1.0 + uni(rng)) * 1e-3 * r;
@@ -123,7 +125,7 @@ TEST(ContactPipelineBits, SameBitsAsTheEigenExpressionWithAFullVelocityGradient)
       s.particles.omega[q] = 1e-8 / r * Vec3(uni(rng), uni(rng), uni(rng));
     }
     s.neighbors.build(s.particles, s.cell);
-    s.compute_forces(dt);
+    stepper.compute_forces(s, dt);
     const long pc = find_pair(s, 0, 1);
     ASSERT_GE(pc, 0);
     // The contact law as one Eigen expression per quantity (the engine's
@@ -168,10 +170,11 @@ TEST(ContactPipelineHistory, NoSlipLeavesTheBranchMemoryAsItWas) {
   const double dt = 0.2 * rayleigh(mat, r);
   for (ContactModel law : {with_law("mindlin_noslip"), with_law("mindlin_deresiewicz")}) {
     System s = two_spheres(mat, law, r, 1.2 * r, -2e-3 * r, 14.0 * r, dt);
+    Stepper stepper;
     s.particles.u[1] = Vec3(0.0, 1e-6, 0.0);
     s.particles.omega[0] = Vec3(3e-3, 0.0, 0.0) / r;  // turns the contact plane's directions
     s.neighbors.build(s.particles, s.cell);
-    s.compute_forces(dt);
+    stepper.compute_forces(s, dt);
     const long pc = find_pair(s, 0, 1);
     ASSERT_GE(pc, 0);
     ContactState& st = s.neighbors.state[pc];
@@ -181,7 +184,7 @@ TEST(ContactPipelineHistory, NoSlipLeavesTheBranchMemoryAsItWas) {
     st.t_star = 1e-9;
     st.t_2star = -2e-9;
     st.mode = 2;
-    for (int k = 0; k < 20; ++k) s.compute_forces(dt);
+    for (int k = 0; k < 20; ++k) stepper.compute_forces(s, dt);
     if (law == with_law("mindlin_noslip")) {
       EXPECT_EQ(st.axis, axis);
       EXPECT_EQ(st.t_star, 1e-9);

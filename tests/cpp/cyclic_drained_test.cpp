@@ -23,7 +23,8 @@ System elastic_sample() {
   ps.nc = 3;  // 108 spheres
   ps.squeeze = 0.004;
   System s = dense_packing(glass(5.0, 0.2, 5e12), with_law("mindlin_noslip"), ps, 0.2);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   return s;
 }
 
@@ -35,6 +36,7 @@ double signed_q(const System& s) {
 
 TEST(CyclicUndrained, ReversesAtTheStressLimitWithTheCyclesOfALinearOscillation) {
   System s = elastic_sample();
+  Stepper stepper;
   const Mat3 h0 = s.cell.h();
   const double v0 = s.cell.volume();
   CyclicUndrained::Settings cs;
@@ -50,7 +52,7 @@ TEST(CyclicUndrained, ReversesAtTheStressLimitWithTheCyclesOfALinearOscillation)
   std::vector<std::uint64_t> reversal_steps;
   int reversals = 0;
   for (int k = 0; k < 6000; ++k) {
-    s.advance(control);
+    stepper.advance(s, control);
     const double q = signed_q(s);
     max_step_change = std::max(max_step_change, std::abs(q - q_prev));
     worst_excess = std::max(worst_excess, std::abs(q) - control.q_cyc());
@@ -83,9 +85,10 @@ TEST(CyclicUndrained, EndsAtTheDoubleAmplitudeStrainOrTheCycleLimit) {
   cs.double_amplitude = 0.0;
   CyclicUndrained by_cycles(cs, LoadingStart{s, s.cell.h(), 0});
   System a = s;
+  Stepper a_stepper;
   int steps = 0;
   while (!by_cycles.finished() && steps < 100000) {
-    a.advance(by_cycles);
+    a_stepper.advance(a, by_cycles);
     ++steps;
   }
   EXPECT_EQ(by_cycles.reversals(), 4);
@@ -96,7 +99,8 @@ TEST(CyclicUndrained, EndsAtTheDoubleAmplitudeStrainOrTheCycleLimit) {
   cs.double_amplitude = 1e-9;
   CyclicUndrained by_strain(cs, LoadingStart{s, s.cell.h(), 0});
   System b = s;
-  for (int k = 0; k < 100 && !by_strain.finished(); ++k) b.advance(by_strain);
+  Stepper b_stepper;
+  for (int k = 0; k < 100 && !by_strain.finished(); ++k) b_stepper.advance(b, by_strain);
   EXPECT_TRUE(by_strain.liquefied());
   // With end "all", the strain criterion alone does not end it while p'
   // (an elastic sample's: it stays near p'_0) has not met its own.
@@ -105,19 +109,22 @@ TEST(CyclicUndrained, EndsAtTheDoubleAmplitudeStrainOrTheCycleLimit) {
   cs.max_cycles = 3;
   CyclicUndrained by_both(cs, LoadingStart{s, s.cell.h(), 0});
   System c = s;
-  for (int k = 0; k < 100000 && !by_both.finished(); ++k) c.advance(by_both);
+  Stepper c_stepper;
+  for (int k = 0; k < 100000 && !by_both.finished(); ++k) c_stepper.advance(c, by_both);
   EXPECT_FALSE(by_both.liquefied());
   EXPECT_EQ(by_both.reversals(), 6);
   // ... and p' ratio 1.0 (met at once) with it ends it.
   cs.p_ratio = 1.0;
   CyclicUndrained by_both_met(cs, LoadingStart{s, s.cell.h(), 0});
   System d = s;
-  for (int k = 0; k < 100 && !by_both_met.finished(); ++k) d.advance(by_both_met);
+  Stepper d_stepper;
+  for (int k = 0; k < 100 && !by_both_met.finished(); ++k) d_stepper.advance(d, by_both_met);
   EXPECT_TRUE(by_both_met.liquefied());
 }
 
 TEST(DrainedTriaxial, HoldsTheLateralStressAndEndsAtItsAxialStrain) {
   System s = elastic_sample();
+  Stepper stepper;
   const Mat3 h0 = s.cell.h();
   const double p0 = mean_stress(principal_values(contact_stress(s)));
   DrainedTriaxial::Settings ds;
@@ -129,7 +136,7 @@ TEST(DrainedTriaxial, HoldsTheLateralStressAndEndsAtItsAxialStrain) {
   double worst = 0.0, s11_max = 0.0;
   int steps = 0;
   while (!control.finished() && steps < 200000) {
-    s.advance(control);
+    stepper.advance(s, control);
     ++steps;
     if (steps < 200) continue;  // (the servo's start)
     const Mat3 sigma = contact_stress(s);

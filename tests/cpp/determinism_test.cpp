@@ -21,12 +21,13 @@ namespace {
 System run_utc(int threads, ContactModel law, std::vector<double> shares = {}) {
   omp_set_num_threads(threads);
   System s = moving_glass_packing(3, law);  // 108 spheres
-  if (!shares.empty()) s.stepper().balance.fix(std::move(shares));
-  s.initialize();
+  Stepper stepper;
+  if (!shares.empty()) stepper.balance.fix(std::move(shares));
+  stepper.initialize(s);
   const int steps = 400;
   const Vec3 rates = Vec3(1.0, -0.5, -0.5) * (0.05 / (steps * s.dt));  // eps_1 = 0.05
   StrainRateControl control(rates, s.cell.h(), 0);
-  for (int k = 0; k < steps; ++k) s.advance(control);
+  for (int k = 0; k < steps; ++k) stepper.advance(s, control);
   omp_set_num_threads(1);
   return s;
 }

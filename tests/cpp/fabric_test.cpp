@@ -17,7 +17,8 @@ namespace {
 
 TEST(Fabric, OneContactAlongXIsTheLargestAnisotropy) {
   System s = two_spheres(glass(), with_law("mindlin_noslip"), 1e-4, 1e-4, -1e-7, 1e-3, 1e-9);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   const Mat3 phi = fabric_tensor(s);
   EXPECT_NEAR(phi(0, 0), 1.0, 1e-12);
   EXPECT_NEAR(phi(1, 1) + phi(2, 2), 0.0, 1e-12);
@@ -33,7 +34,8 @@ TEST(Fabric, TheFccNeighboursAreIsotropic) {
   ps.jitter = 0.0;
   ps.dr = 0.0;
   System s = dense_packing(glass(), with_law("mindlin_noslip"), ps, 0.2);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   const Mat3 phi = fabric_tensor(s);
   EXPECT_NEAR((phi - Mat3::Identity() / 3.0).norm(), 0.0, 1e-12);
   EXPECT_NEAR(deviatoric_fabric(phi), 0.0, 1e-10);

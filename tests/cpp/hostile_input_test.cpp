@@ -90,7 +90,10 @@ void write_typed(hid_t parent, const std::string& name, hid_t file_type, const s
 }
 
 std::string load_error(const std::string& path) {
-  return error_of([&] { (void)load_sample(path, EngineSettings{}); });
+  return error_of([&] {
+    Stepper stepper;
+    (void)load_sample(path, EngineSettings{}, stepper);
+  });
 }
 
 class HostileSample : public ::testing::Test {
@@ -102,7 +105,8 @@ class HostileSample : public ::testing::Test {
   void expect_rejected(const std::string& needle) { expect_one_line_naming(load_error(path), needle); }
   void expect_loads() {
     try {
-      const System s = load_sample(path, EngineSettings{});
+      Stepper stepper;
+      const System s = load_sample(path, EngineSettings{}, stepper);
       EXPECT_EQ(s.particles.size(), sample.r.size());
     } catch (const Error& e) {
       ADD_FAILURE() << "valid sample rejected: " << e.what();
@@ -114,7 +118,8 @@ class HostileSample : public ::testing::Test {
   void write_full() {
     PackingSpec ps;
     System s = dense_packing(glass(0.5, 0.05, 5e12), with_law("mindlin_deresiewicz"), ps, 0.2);
-    s.initialize();
+    Stepper stepper;
+    stepper.initialize(s);
     ASSERT_GT(s.neighbors.size(), 10u);
     h5::Handle f = h5::create_file(path);
     write_state(f, s, "{}");
@@ -152,7 +157,8 @@ TEST_F(HostileSample, ValidMinimalSampleLoads) {
 
 TEST_F(HostileSample, ValidFullSampleLoads) {
   write_full();
-  const System s = load_sample(path, EngineSettings{});
+  Stepper stepper;
+  const System s = load_sample(path, EngineSettings{}, stepper);
   EXPECT_EQ(s.particles.size(), 32u);
 }
 

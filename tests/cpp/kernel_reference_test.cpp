@@ -104,7 +104,8 @@ TEST_P(KernelAgainstReference, RandomContactSequences) {
   ps.v_rms = 1e-3;
   ps.w_rms = 1e-3 / ps.r;
   System fast = dense_packing(glass(0.4, 0.1, 5e12), model_of(combination), ps, 0.2);
-  fast.initialize();
+  Stepper fast_stepper;
+  fast_stepper.initialize(fast);
   System ref = fast;
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
@@ -138,7 +139,7 @@ TEST_P(KernelAgainstReference, RandomContactSequences) {
       s->particles.s[jumper][0] += jump;
       s->neighbors.build(s->particles, s->cell);  // (the same list for both, histories carried over)
     }
-    fast.compute_forces(dt);
+    fast_stepper.compute_forces(fast, dt);
     reference_forces(ref, dt);
     compare(fast, ref, combination.normal + " + " + combination.tangential + ", step " + std::to_string(step));
     if (HasFatalFailure()) return;

@@ -41,15 +41,16 @@ Impact head_on(double beta, double r, double v, double steps_per_contact) {
   const double t_c = M_PI * std::sqrt(m_eff / kStiffness);
   const double dt = t_c / steps_per_contact;
   System s = two_spheres(mat, linear_model(), r, r, 10.0 * v * dt, 12.0 * r, dt);
+  Stepper stepper;
   s.particles.u[0] = Vec3(0.5 * v, 0, 0);
   s.particles.u[1] = Vec3(-0.5 * v, 0, 0);
-  s.initialize();
+  stepper.initialize(s);
   FixedCell fixed;
   const auto overlap = [&]() { return 2.0 * r - (s.cell.h() * (s.particles.s[1] - s.particles.s[0])).norm(); };
   double prev = overlap(), t_on = -1.0;
   Impact out;
   for (int step = 0; step < 1'000'000; ++step) {
-    s.advance(fixed);
+    stepper.advance(s, fixed);
     const double ov = overlap();
     if (prev <= 0.0 && ov > 0.0) t_on = s.time - dt + dt * (-prev) / (ov - prev);
     if (t_on >= 0.0 && prev > 0.0 && ov <= 0.0) {

@@ -23,6 +23,7 @@ struct HandSet {
   double r = 0.15e-3;
   std::vector<double> radii{r, 1.1 * r, 0.9 * r, 1.0 * r, 0.95 * r, 1.05 * r};
   System s;
+  Stepper stepper;
   std::vector<std::pair<int, int>> pairs{{0, 1}, {0, 2}, {1, 2}, {2, 3}};
   std::vector<double> overlaps{2e-3 * r, 1e-3 * r, 3e-3 * r, 1.5e-3 * r};
 
@@ -46,7 +47,7 @@ struct HandSet {
     x[5] = c + Vec3(0.0, 0.35, 0.2) * side;
     s = make_system(mat, with_law("mindlin_noslip"), radii, x, side * Mat3::Identity(),
                     0.1 * rayleigh(mat, 0.9 * r), 0.2 * r);
-    s.initialize();
+    stepper.initialize(s);
   }
 };
 
@@ -100,7 +101,7 @@ TEST(Measure, StressEqualsEquationOneIncludingTangentialParts) {
     expected += (hs.radii[i] + hs.radii[j]) * n * f_on_second.transpose();
   }
   expected /= s.cell.volume();
-  s.compute_forces(0.0);
+  hs.stepper.compute_forces(s, 0.0);
   const Mat3 sigma = contact_stress(s);
   EXPECT_LT((sigma - expected).norm(), 1e-12 * expected.norm()) << sigma << "\nexpected\n" << expected;
   EXPECT_GT(expected.trace(), 0.0);  // compression positive
@@ -134,7 +135,7 @@ TEST(Measure, NonTouchingListEntriesDoNotCount) {
   // becomes a rattler.
   const Vec3 d23 = branch(s, 2, 3).normalized();
   s.particles.s[3] += s.cell.h_inverse() * (2e-3 * hs.r * d23);
-  s.compute_forces(0.0);
+  hs.stepper.compute_forces(s, 0.0);
   ASSERT_GE(find_pair(s, 2, 3), 0);
   const Coordination co = coordination(s);
   EXPECT_EQ(co.contacts, 3u);

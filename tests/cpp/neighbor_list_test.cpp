@@ -70,13 +70,14 @@ Mat3 lively_gradient(double dt, int steps) {
 
 TEST(NeighborList, ContainsEveryTouchingPairUnderShearAndStretch) {
   System s = lively_packing();
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   const int steps = 3000;
   ConstantGradient control(lively_gradient(s.dt, steps));
   const std::uint64_t builds0 = s.neighbors.builds;
   int max_touching = 0;
   for (int k = 1; k <= steps; ++k) {
-    s.advance(control);
+    stepper.advance(s, control);
     if (k % 50 == 0) max_touching = std::max(max_touching, check_all_touching_pairs(s, k));
   }
   std::printf("  %llu rebuilds, up to %d touching pairs, cell shear h01/h00 = %.3f\n",
@@ -97,12 +98,13 @@ TEST(NeighborList, BuildHoldsExactlyThePairsWithinReach) {
     ps.nc = nc;
     ps.v_rms = 1e-4;
     System s = dense_packing(glass(0.5, 0.05, 5e12), with_law("mindlin_deresiewicz"), ps, 0.2);
-    s.initialize();
+    Stepper stepper;
+    stepper.initialize(s);
     Mat3 L;
     L << 0.0, 0.4, 0.0, 0.0, 0.05, 0.1, 0.0, 0.0, -0.05;
     L *= 0.25 / (400 * s.dt);
     ConstantGradient control(L);
-    for (int k = 0; k < 400; ++k) s.advance(control);
+    for (int k = 0; k < 400; ++k) stepper.advance(s, control);
     s.neighbors.build(s.particles, s.cell);
     const Particles& p = s.particles;
     const NeighborList& nl = s.neighbors;
@@ -133,7 +135,8 @@ TEST(NeighborList, BuildHoldsExactlyThePairsWithinReach) {
 // wrap changes the shift, not the branch vector), against those after it.
 TEST(NeighborList, RebuildKeepsEachPairsStateWhereverItMoves) {
   System s = lively_packing();
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   ConstantGradient control(lively_gradient(s.dt, 3000));
   NeighborList& nl = s.neighbors;
   const auto branch = [&](std::size_t c) {
@@ -141,7 +144,7 @@ TEST(NeighborList, RebuildKeepsEachPairsStateWhereverItMoves) {
   };
   std::size_t moved_down = 0, moved_up = 0, fresh = 0, kept_touching = 0;
   for (int step = 1; step <= 3000; ++step) {
-    s.advance(control);
+    stepper.advance(s, control);
     if (step % 10 != 0) continue;
     const NeighborList before = nl;
     std::vector<Vec3> branch_before(before.size());
@@ -182,12 +185,13 @@ TEST(NeighborList, RebuildKeepsEachPairsStateWhereverItMoves) {
 // candidates are the list's pairs in order with their indices alongside.
 TEST(NeighborList, CandidatesHoldEveryTouchingPairAtEveryStep) {
   System s = lively_packing();
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   ConstantGradient control(lively_gradient(s.dt, 3000));
   const NeighborList& nl = s.neighbors;
   std::size_t fewest = nl.size(), touching_checked = 0;
   for (int k = 1; k <= 3000; ++k) {
-    s.advance(control);
+    stepper.advance(s, control);
     std::vector<char> is_candidate(nl.size(), 0);
     ASSERT_EQ(nl.candidate_first.size(), nl.candidates.size());
     for (std::size_t x = 0; x < nl.candidates.size(); ++x) {
@@ -223,16 +227,18 @@ TEST(NeighborList, CandidatesHoldEveryTouchingPairAtEveryStep) {
 // the same trajectory, bit for bit, as refreshing when due.
 TEST(NeighborList, RefreshingEveryStepGivesTheSameBits) {
   System lazy = lively_packing();
+  Stepper lazy_stepper;
   System eager = lazy;
-  lazy.initialize();
-  eager.initialize();
+  Stepper eager_stepper;
+  lazy_stepper.initialize(lazy);
+  eager_stepper.initialize(eager);
   Mat3 L = Mat3::Zero();
   L(0, 1) = 0.05 / (1000 * lazy.dt);
   ConstantGradient c1(L), c2(L);
   for (int k = 0; k < 1000; ++k) {
-    lazy.advance(c1);
+    lazy_stepper.advance(lazy, c1);
     eager.neighbors.refresh(eager.particles, eager.cell);
-    eager.advance(c2);
+    eager_stepper.advance(eager, c2);
   }
   EXPECT_GT(eager.neighbors.refreshes, lazy.neighbors.refreshes + 900);
   for (std::size_t i = 0; i < lazy.particles.size(); ++i)
@@ -253,15 +259,17 @@ TEST(NeighborList, HistoryCarriedOverRebuildsGivesTheSameTrajectory) {
   ps.w_rms = 1e-5 / ps.r;
   for (ContactModel law : {with_law("mindlin_deresiewicz"), with_law("mindlin_noslip")}) {
     System lazy = dense_packing(mat, law, ps, 0.2);
+    Stepper lazy_stepper;
     System eager = dense_packing(mat, law, ps, 0.2);
-    lazy.initialize();
-    eager.initialize();
+    Stepper eager_stepper;
+    lazy_stepper.initialize(lazy);
+    eager_stepper.initialize(eager);
     Mat3 L = Mat3::Zero();
     L(0, 1) = 0.05 / (2000 * lazy.dt);
     ConstantGradient c1(L), c2(L);
     for (int k = 0; k < 2000; ++k) {
-      lazy.advance(c1);
-      eager.advance(c2);
+      lazy_stepper.advance(lazy, c1);
+      eager_stepper.advance(eager, c2);
       eager.neighbors.build(eager.particles, eager.cell);
     }
     EXPECT_GT(eager.neighbors.builds, lazy.neighbors.builds + 1000);
@@ -273,7 +281,7 @@ TEST(NeighborList, HistoryCarriedOverRebuildsGivesTheSameTrajectory) {
       dx = std::max(dx, (lazy.cell.h() * ds).norm());
     }
     // Compare the tangential forces of all touching pairs.
-    eager.compute_forces(0.0);
+    eager_stepper.compute_forces(eager, 0.0);
     for (std::size_t c = 0; c < lazy.neighbors.size(); ++c) {
       if (lazy.pair_results().overlap[c] <= 0.0) continue;
       const long e = find_pair(eager, lazy.neighbors.first[c], lazy.neighbors.second[c]);
@@ -302,12 +310,13 @@ TEST(NeighborList, OpenedContactHasZeroResultsAndAFreshHistory) {
                           Vec3(0.5 * side + r - 0.5 * ov, 0.5 * side, 0.5 * side),
                           Vec3(0.2 * side, 0.2 * side, 0.2 * side)},
                          side * Mat3::Identity(), 0.1 * rayleigh(mat, r), 0.2 * r);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   const Vec3 v = Vec3(0, 1, 0) * (0.2 * ov / (100 * s.dt));
   for (int k = 0; k < 100; ++k) {  // load tangentially
     s.particles.u[1] = v;
     s.particles.s[1] += s.dt * s.cell.h_inverse() * v;
-    s.compute_forces(s.dt);
+    stepper.compute_forces(s, s.dt);
   }
   long c = find_pair(s, 0, 1);
   ASSERT_GE(c, 0);
@@ -319,7 +328,7 @@ TEST(NeighborList, OpenedContactHasZeroResultsAndAFreshHistory) {
   s.particles.s[1] += s.cell.h_inverse() * Vec3(ov + 0.05 * r, 0, 0);
   const std::uint64_t layout = s.neighbors.layout;
   for (int k = 0; k < 3; ++k) {
-    s.compute_forces(s.dt);
+    stepper.compute_forces(s, s.dt);
     ASSERT_EQ(s.neighbors.layout, layout);
     EXPECT_EQ(s.neighbors.touching[c], 0);
     EXPECT_EQ(s.pair_results().force[c], Vec3::Zero());
@@ -330,7 +339,7 @@ TEST(NeighborList, OpenedContactHasZeroResultsAndAFreshHistory) {
   // A rebuild renumbers the pairs; every pair is still apart, all results zero.
   s.neighbors.build(s.particles, s.cell);
   ASSERT_NE(s.neighbors.layout, layout);
-  s.compute_forces(s.dt);
+  stepper.compute_forces(s, s.dt);
   for (std::size_t p = 0; p < s.neighbors.size(); ++p) {
     EXPECT_EQ(s.pair_results().force[p], Vec3::Zero()) << "pair " << p;
     EXPECT_EQ(s.neighbors.touching[p], 0) << "pair " << p;
@@ -346,7 +355,8 @@ TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
                          {Vec3(side - r + 0.5 * ov - 0.02 * r, 0.5 * side, 0.5 * side),
                           Vec3(r - 0.5 * ov - 0.02 * r, 0.5 * side, 0.5 * side)},
                          side * Mat3::Identity(), 0.1 * rayleigh(mat, r), 0.2 * r);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   long c = find_pair(s, 0, 1);
   ASSERT_GE(c, 0);
   ASSERT_GT(s.pair_results().overlap[c], 0.0);
@@ -356,7 +366,7 @@ TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
   for (int k = 0; k < 200; ++k) {
     s.particles.u[1] = v;
     s.particles.s[1] += s.dt * s.cell.h_inverse() * v;
-    s.compute_forces(s.dt);
+    stepper.compute_forces(s, s.dt);
   }
   s.particles.u[1].setZero();
   const ContactState before = s.neighbors.state[c];
@@ -375,7 +385,7 @@ TEST(NeighborList, WrapAcrossTheBoundaryKeepsTheContactState) {
   EXPECT_EQ(after.axis, before.axis);
   EXPECT_EQ(after.mode, before.mode);
   EXPECT_EQ(s.neighbors.touching[c], 1);
-  s.compute_forces(0.0);
+  stepper.compute_forces(s, 0.0);
   EXPECT_LT((s.pair_results().force[c] - F_before).norm(), 1e-9 * F_before.norm());
 }
 

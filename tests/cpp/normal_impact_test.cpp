@@ -27,9 +27,10 @@ ImpactResult head_on(const Material& mat, double radius, double v, double raylei
   const double dt = rayleigh_fraction * rayleigh(mat, radius);
   const double gap = 20.0 * v * dt;
   System s = two_spheres(mat, with_law("mindlin_deresiewicz"), radius, radius, gap, 12.0 * radius, dt);
+  Stepper stepper;
   s.particles.u[0] = Vec3(0.5 * v, 0, 0);
   s.particles.u[1] = Vec3(-0.5 * v, 0, 0);
-  s.initialize();
+  stepper.initialize(s);
   FixedCell fixed;
   ImpactResult r;
   auto overlap_now = [&]() {
@@ -40,7 +41,7 @@ ImpactResult head_on(const Material& mat, double radius, double v, double raylei
   double t_on = -1.0;
   bool touched = false;
   for (int step = 0; step < 10'000'000; ++step) {
-    s.advance(fixed);
+    stepper.advance(s, fixed);
     const double ov = overlap_now();
     const double t = s.time;
     if (prev <= 0.0 && ov > 0.0) t_on = t - s.dt + s.dt * (-prev) / (ov - prev);
@@ -58,7 +59,7 @@ ImpactResult head_on(const Material& mat, double radius, double v, double raylei
       r.duration = (t - s.dt + s.dt * prev / (prev - ov)) - t_on;
       r.separated = true;
       // A few more steps in free flight (nothing must change).
-      for (int k = 0; k < 5; ++k) s.advance(fixed);
+      for (int k = 0; k < 5; ++k) stepper.advance(s, fixed);
       break;
     }
     prev = ov;

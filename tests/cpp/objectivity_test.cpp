@@ -29,7 +29,8 @@ TEST_P(RigidRotation, ContactForceRotatesWithThePair) {
   const double dt = 0.1 * rayleigh(mat, r);
   const double overlap = 1e-3 * r;
   System s = two_spheres(mat, rc.law, r, r, -overlap, 12.0 * r, dt);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   const long c = find_pair(s, 0, 1);
   ASSERT_GE(c, 0);
 
@@ -43,10 +44,10 @@ TEST_P(RigidRotation, ContactForceRotatesWithThePair) {
   for (int k = 0; k < load_steps; ++k) {
     s.particles.u[1] = v_load;
     s.particles.s[1] += dt * s.cell.h_inverse() * v_load;
-    s.compute_forces(dt);
+    stepper.compute_forces(s, dt);
   }
   s.particles.u[1].setZero();
-  s.compute_forces(0.0);
+  stepper.compute_forces(s, 0.0);
   const Vec3 F0 = s.pair_results().force[c];
   const Vec3 T0 = s.neighbors.state[c].tangential_force;
   const Vec3 n0 = s.contact_normal(c);
@@ -72,7 +73,7 @@ TEST_P(RigidRotation, ContactForceRotatesWithThePair) {
       s.particles.u[i] = W.cross(x - centre);
       s.particles.omega[i] = W;
     }
-    s.compute_forces(dt);
+    stepper.compute_forces(s, dt);
   }
   const Eigen::AngleAxisd R(Theta, axis);
   const Vec3 T1 = s.neighbors.state[c].tangential_force;
@@ -112,7 +113,8 @@ TEST(RigidRotation, DeresiewiczBranchAxisRotatesWithThePair) {
   const double dt = 0.1 * rayleigh(mat, r);
   const double overlap = 1e-3 * r;
   System s = two_spheres(mat, with_law("mindlin_deresiewicz"), r, r, -overlap, 12.0 * r, dt);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   const long c = find_pair(s, 0, 1);
   const double N0 = hertz_force(mat, 0.5 * r, overlap);
   const double kt = 8.0 * g_star(mat) * std::sqrt(0.5 * r * overlap);
@@ -120,7 +122,7 @@ TEST(RigidRotation, DeresiewiczBranchAxisRotatesWithThePair) {
   for (int k = 0; k < 400; ++k) {
     s.particles.u[1] = v_load;
     s.particles.s[1] += dt * s.cell.h_inverse() * v_load;
-    s.compute_forces(dt);
+    stepper.compute_forces(s, dt);
   }
   // Quarter turn about the normal.
   const Vec3 axis = s.contact_normal(c);
@@ -136,7 +138,7 @@ TEST(RigidRotation, DeresiewiczBranchAxisRotatesWithThePair) {
       s.particles.u[i] = (w * axis).cross(x - centre);
       s.particles.omega[i] = w * axis;
     }
-    s.compute_forces(dt);
+    stepper.compute_forces(s, dt);
   }
   for (int i = 0; i < 2; ++i) s.particles.omega[i].setZero(), s.particles.u[i].setZero();
   const Vec3 v_more = Eigen::AngleAxisd(0.5 * M_PI, axis) * v_load;
@@ -144,7 +146,7 @@ TEST(RigidRotation, DeresiewiczBranchAxisRotatesWithThePair) {
   for (int k = 0; k < 100; ++k) {
     s.particles.u[1] = v_more;
     s.particles.s[1] += dt * s.cell.h_inverse() * v_more;
-    s.compute_forces(dt);
+    stepper.compute_forces(s, dt);
   }
   EXPECT_EQ(s.neighbors.state[c].mode, 0) << "continued loading was taken for a reversal";
   EXPECT_GT(s.neighbors.state[c].tangential_force.norm(), T_before);

@@ -46,9 +46,10 @@ Oblique collide(ContactModel law, double mu, double v_n, double v_t) {
   const Material mat = glass(mu, 0.0, 1.0);
   const double dt = 0.02 * rayleigh(mat, kR);
   System s = two_spheres(mat, law, kR, kR, 20.0 * v_n * dt, 12.0 * kR, dt);
+  Stepper stepper;
   s.particles.u[0] = Vec3(0.5 * v_n, 0.5 * v_t, 0);
   s.particles.u[1] = Vec3(-0.5 * v_n, -0.5 * v_t, 0);
-  s.initialize();
+  stepper.initialize(s);
   auto vcp = [&]() {  // (v_cp1 - v_cp0).y with contact points at +-R x
     const Particles& p = s.particles;
     const Vec3 c0 = p.u[0] + p.omega[0].cross(Vec3(kR, 0, 0));
@@ -62,7 +63,7 @@ Oblique collide(ContactModel law, double mu, double v_n, double v_t) {
   FixedCell fixed;
   bool touched = false;
   for (int k = 0; k < 1'000'000; ++k) {
-    s.advance(fixed);
+    stepper.advance(s, fixed);
     const long c = find_pair(s, 0, 1);
     const bool now = c >= 0 && s.pair_results().overlap[c] > 0.0;
     if (now) {

@@ -38,9 +38,10 @@ TEST(Prepare, SizeDistributionIsExact) {
 TEST(Prepare, GasHasNoOverlapsAndTheSameSeedGivesTheSameGas) {
   const auto c = small_config(100);
   const auto radii = qs::radii_from_distribution(c.diameters, c.counts, c.seed);
-  const qs::System a = qs::make_gas(radii, 0.65, c.engine, 4);
-  const qs::System b = qs::make_gas(radii, 0.65, c.engine, 4);
-  const qs::System other = qs::make_gas(radii, 0.65, c.engine, 5);
+  qs::Stepper stepper;
+  const qs::System a = qs::make_gas(radii, 0.65, c.engine, 4, stepper);
+  const qs::System b = qs::make_gas(radii, 0.65, c.engine, 4, stepper);
+  const qs::System other = qs::make_gas(radii, 0.65, c.engine, 5, stepper);
   EXPECT_NEAR(qs::porosity(a), 0.65, 1e-12);
   const auto& p = a.particles;
   for (std::size_t i = 0; i < p.size(); ++i)

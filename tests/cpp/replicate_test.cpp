@@ -38,13 +38,14 @@ TEST_P(Replicate, IsTheSameStateTiled) {
   ps.v_rms = 3e-5;
   ps.w_rms = 3e-5 / ps.r;
   System base = dense_packing(glass(0.5, 0.0, 5e12), with_law("mindlin_deresiewicz"), ps, 0.2);
-  base.initialize();
+  Stepper base_stepper;
+  base_stepper.initialize(base);
   StrainRateControl utc(Vec3(1e-2, -5e-3, -5e-3), base.cell.h(), base.step);
-  for (int i = 0; i < 400; ++i) base.advance(utc, true);
+  for (int i = 0; i < 400; ++i) base_stepper.advance(base, utc, true);
   // A state need not have its particles inside the cell (they leave it
   // between list builds): particle 0 moved by whole cell vectors, its
   // pairs' image shifts with it, is the same state.
-  base.compute_forces(0.0);
+  base_stepper.compute_forces(base, 0.0);
   const Mat3 before = contact_stress(base);
   const Vec3i w(1, 0, -1);
   base.particles.s[0] += w.cast<double>();
@@ -55,9 +56,10 @@ TEST_P(Replicate, IsTheSameStateTiled) {
   }
   nl.refresh(base.particles, base.cell);  // (the candidates keep copies of the shifts)
   // Both evaluated the same way: forces at the current state, no increment.
-  base.compute_forces(0.0);
+  base_stepper.compute_forces(base, 0.0);
   ASSERT_TRUE(contact_stress(base).isApprox(before, 1e-9)) << "moving particle 0 changed the state";
-  const System tiled = replicate(base, k);
+  Stepper tiled_stepper;
+  const System tiled = replicate(base, k, tiled_stepper);
   const double copies = static_cast<double>(k * k * k);
 
   ASSERT_EQ(tiled.particles.size(), base.particles.size() * k * k * k);
@@ -84,8 +86,9 @@ INSTANTIATE_TEST_SUITE_P(K, Replicate, ::testing::Values(1, 2, 3));
 
 TEST(ReplicateInput, RejectsANonPositiveFactor) {
   System base = moving_glass_packing(2);
-  base.initialize();
-  EXPECT_THROW(replicate(base, 0), Error);
+  Stepper base_stepper;
+  base_stepper.initialize(base);
+  EXPECT_THROW(replicate(base, 0, base_stepper), Error);
 }
 
 }  // namespace

@@ -16,16 +16,17 @@ TEST(StepPhases, AccountForTheStepsWallTimeOnce) {
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
     System s = moving_glass_packing(4);  // 256 spheres
-    s.initialize();
+    Stepper stepper;
+    stepper.initialize(s);
     StrainRateControl control(Vec3(1.0, -0.5, -0.5) * (0.02 / (400 * s.dt)), s.cell.h(), 0);
-    for (int k = 0; k < 20; ++k) s.advance(control, false);
-    EXPECT_FALSE(s.stepper().phases.timing());
-    EXPECT_EQ(s.stepper().phases.force_region, 0.0) << "recorded before being sized";
-    s.stepper().phases.reset(static_cast<std::size_t>(threads));
+    for (int k = 0; k < 20; ++k) stepper.advance(s, control, false);
+    EXPECT_FALSE(stepper.phases.timing());
+    EXPECT_EQ(stepper.phases.force_region, 0.0) << "recorded before being sized";
+    stepper.phases.reset(static_cast<std::size_t>(threads));
     const auto started = std::chrono::steady_clock::now();
-    for (int k = 0; k < 400; ++k) s.advance(control, k % 5 == 4);
+    for (int k = 0; k < 400; ++k) stepper.advance(s, control, k % 5 == 4);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    const StepPhases& p = s.stepper().phases;
+    const StepPhases& p = stepper.phases;
     const double regions = p.kick_drift_region + p.between + p.force_region;
     const std::string with = std::to_string(threads) + " threads: ";
     EXPECT_LE(regions, wall) << with << "some time counted twice";

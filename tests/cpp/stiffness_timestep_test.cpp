@@ -41,7 +41,8 @@ TEST(StiffnessTimestep, LimitMatchesHandComputation) {
   System s = make_system(mat, with_law("mindlin_noslip"), {r0, r1, r2},
                          {c, c + Vec3(r0 + r1 - d1, 0, 0), c - (r0 + r2 - d2) * n2}, 2e-3 * Mat3::Identity(),
                          1e-9, 0.1 * r0);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   const StiffnessLimit got = stiffness_limit(s);
 
   const auto kn = [&](double ra, double rb, double d) { return 2.0 * e_star(mat) * std::sqrt(ra * rb / (ra + rb) * d); };
@@ -103,8 +104,9 @@ TEST(StiffnessTimestep, ElasticPackingConservesEnergy) {
   ps.nc = 2;
   ps.v_rms = 1.0e-6;
   System s = dense_packing(mat, with_law("mindlin_deresiewicz"), ps, 0.2);
+  Stepper stepper;
   s.timestep = stiffness_method(TimestepSettings{}.stiffness.safety, 100);
-  s.initialize();
+  stepper.initialize(s);
   s.adapt_time_step();
   const double dt0 = s.dt;
   FixedCell fixed;
@@ -112,7 +114,7 @@ TEST(StiffnessTimestep, ElasticPackingConservesEnergy) {
   ASSERT_GT(s.kinetic_energy(), 0.02 * s.elastic_energy()) << "hardly moving: a weak test";
   double worst = 0.0, dt_min = 1e300, dt_max = 0.0;
   for (int k = 1; k <= 50000; ++k) {
-    s.advance(fixed, k % 10 == 0);
+    stepper.advance(s, fixed, k % 10 == 0);
     if (k % 10 == 0) {
       worst = std::max(worst, std::abs((s.kinetic_energy() + s.elastic_energy()) / E0 - 1.0));
       dt_min = std::min(dt_min, s.dt);
@@ -146,6 +148,7 @@ double impact_duration(const Material& mat, double radius, double v, double safe
                        double ceiling = 0.05) {
   const double t_r = rayleigh(mat, radius);
   System s = two_spheres(mat, with_law("mindlin_deresiewicz"), radius, radius, 0.0, 12.0 * radius, t_r);
+  Stepper stepper;
   s.timestep = stiffness_method(safety, 1);
   // (Apart, the step is the ceiling: low, so the approach does not carry
   // the pair deep into the contact in its last step.)
@@ -153,7 +156,7 @@ double impact_duration(const Material& mat, double radius, double v, double safe
   s.timestep.stiffness.min_rayleigh_fraction = 1e-4;
   s.particles.u[0] = Vec3(0.5 * v, 0, 0);
   s.particles.u[1] = Vec3(-0.5 * v, 0, 0);
-  s.initialize();
+  stepper.initialize(s);
   FixedCell fixed;
   const auto overlap_now = [&]() { return 2.0 * radius - (s.cell.h() * (s.particles.s[1] - s.particles.s[0])).norm(); };
   double prev = overlap_now(), t_on = 0.0;
@@ -161,7 +164,7 @@ double impact_duration(const Material& mat, double radius, double v, double safe
   *steps_in_contact = 0;
   for (int step = 0; step < 10'000'000; ++step) {
     const double dt = s.dt;  // (the coming step's: a step ends by choosing the next one's)
-    s.advance(fixed);
+    stepper.advance(s, fixed);
     const double ov = overlap_now();
     if (ov > 0.0) ++*steps_in_contact;
     if (!touched && ov > 0.0) {
@@ -202,15 +205,16 @@ TEST(StiffnessTimestep, SameBitsForAnyThreadCountAndTheStrainFollowsTheElapsedTi
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
     System s = moving_glass_packing(3);
+    Stepper stepper;
     s.timestep = stiffness_method(0.5, 10);
-    s.initialize();
+    stepper.initialize(s);
     s.adapt_time_step();
     const Mat3 h0 = s.cell.h();
     StrainRateControl control(rates, h0, 0, s.dt);
     double t = 0.0, dt_min = 1e300, dt_max = 0.0;
     for (int k = 0; k < 3000; ++k) {
       t += s.dt;
-      s.advance(control, false);
+      stepper.advance(s, control, false);
       dt_min = std::min(dt_min, s.dt);
       dt_max = std::max(dt_max, s.dt);
     }
@@ -218,7 +222,7 @@ TEST(StiffnessTimestep, SameBitsForAnyThreadCountAndTheStrainFollowsTheElapsedTi
     for (int a = 0; a < 3; ++a)
       EXPECT_NEAR(s.cell.h()(a, a), std::exp(-rates[a] * t) * h0(a, a), 1e-12 * h0(a, a));
     EXPECT_NEAR(s.time / t, 1.0, 1e-12);
-    s.compute_forces(0.0);
+    stepper.compute_forces(s, 0.0);
     runs.push_back(std::move(s));
   }
   omp_set_num_threads(1);

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "quicksand/control/control.hpp"
+#include "quicksand/stepper.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {

@@ -20,7 +20,8 @@ System packing() {
   PackingSpec ps;
   ps.nc = 3;  // 108 spheres
   System s = dense_packing(glass(0.5, 0.05, 5e12), with_law("mindlin_deresiewicz"), ps, 0.2);
-  s.initialize();
+  Stepper stepper;
+  stepper.initialize(s);
   return s;
 }
 
@@ -121,7 +122,8 @@ TEST(ThreadPlan, MatchesItsDefinitionForEveryTeamSize) {
 
 TEST(ThreadPlan, ATeamSmallerThanPlannedGathersEveryParticle) {
   System a = packing(), b = packing();
-  a.compute_forces(0.0);
+  Stepper a_stepper, b_stepper;
+  a_stepper.compute_forces(a, 0.0);
   // Inside an active parallel region (nesting off) the engine's own region
   // gets a team of one, while the plan is made for the four threads asked for.
   for (std::size_t i = 0; i < b.particles.size(); ++i)  // (what initialize() left must not count)
@@ -132,7 +134,7 @@ TEST(ThreadPlan, ATeamSmallerThanPlannedGathersEveryParticle) {
   if (omp_get_thread_num() == 0) {
     omp_set_num_threads(4);
     nested_team_of_one = omp_get_active_level() == 1 && omp_get_max_threads() == 4;
-    b.compute_forces(0.0);
+    b_stepper.compute_forces(b, 0.0);
   }
   omp_set_num_threads(1);
   ASSERT_TRUE(nested_team_of_one);

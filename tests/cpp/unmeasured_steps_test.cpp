@@ -17,9 +17,9 @@
 namespace qs::test {
 namespace {
 
-System sheared_packing() {
+System sheared_packing(Stepper& stepper) {
   System s = moving_glass_packing(3);  // 108 spheres
-  s.initialize();
+  stepper.initialize(s);
   return s;
 }
 
@@ -31,19 +31,21 @@ bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
 TEST(UnmeasuredSteps, ChangeNothingAndAreNotMeasured) {
   for (int threads : {1, 3}) {
     omp_set_num_threads(1);
-    System every = sheared_packing();
+    Stepper every_stepper;
+    System every = sheared_packing(every_stepper);
     omp_set_num_threads(threads);
-    System some = sheared_packing();
+    Stepper some_stepper;
+    System some = sheared_packing(some_stepper);
     const int steps = 300;
     const Vec3 rates = Vec3(1.0, -0.5, -0.5) * (0.05 / (steps * every.dt));
     StrainRateControl control_every(rates, every.cell.h(), 0), control_some(rates, some.cell.h(), 0);
     int kept = 0, skipped = 0;
     for (int k = 0; k < steps; ++k) {
       omp_set_num_threads(1);
-      every.advance(control_every);
+      every_stepper.advance(every, control_every);
       omp_set_num_threads(threads);
       const bool keep = k % 7 == 6;
-      some.advance(control_some, keep);
+      some_stepper.advance(some, control_some, keep);
       const std::string at = std::to_string(threads) + " threads, step " + std::to_string(k) + ": ";
       ASSERT_TRUE(same_bits(every.particles.s, some.particles.s)) << at << "positions differ";
       ASSERT_TRUE(same_bits(every.particles.force, some.particles.force)) << at << "forces differ";

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "quicksand/config/run_config.hpp"
+#include "quicksand/stepper.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {
@@ -18,8 +19,9 @@ inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng()
 std::vector<double> radii_from_distribution(const std::vector<double>& diameters,
                                             const std::vector<std::int64_t>& counts, std::uint64_t seed);
 // Non-overlapping random placement in a cubic periodic cell of the given
-// porosity, the particles numbered along a space-filling curve.
+// porosity, the particles numbered along a space-filling curve, its initial
+// forces evaluated by `stepper` (the one that will step it).
 System make_gas(const std::vector<double>& radii, double porosity, const EngineSettings& engine,
-                std::uint64_t seed);
+                std::uint64_t seed, Stepper& stepper);
 
 }  // namespace qs

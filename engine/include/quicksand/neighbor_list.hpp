@@ -36,8 +36,10 @@ class NeighborList {
 
   double skin = 0.0;
   std::uint64_t builds = 0, refreshes = 0;
-  // Changes whenever the pairs are renumbered (build, restore): per-pair
-  // arrays kept elsewhere are stale then.
+  // Changes whenever the pairs are renumbered (build, restore), to a number
+  // no other list in the process has had (a copy shares it with the pairs):
+  // per-pair arrays kept elsewhere, for this list or another, are stale
+  // unless they were made for this number.
   std::uint64_t layout = 0;
 
   std::size_t size() const { return first.size(); }

@@ -10,6 +10,7 @@
 
 #include "quicksand/gas.hpp"
 #include "quicksand/config/run_config.hpp"
+#include "quicksand/stepper.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {
@@ -48,14 +49,19 @@ struct ServoOutcome {
 // Looks at the servo's system every 10 steps with its mean contact stress;
 // true ends the servo there.
 using LoadWatch = std::function<bool(const System&, double mean_stress)>;
-// Run the isotropic stress servo on s until converged, max_steps, or the watch says stop.
-ServoOutcome equilibrate(System& s, double mean_stress, const ServoSettings& servo, std::int64_t max_steps,
-                         bool quiet, const std::string& label, const LoadWatch& watch = nullptr);
+// Run the isotropic stress servo on s, stepped by `stepper`, until
+// converged, max_steps, or the watch says stop.
+ServoOutcome equilibrate(System& s, Stepper& stepper, double mean_stress, const ServoSettings& servo,
+                         std::int64_t max_steps, bool quiet, const std::string& label,
+                         const LoadWatch& watch = nullptr);
 
 struct PrepareResult {
   System system;
   std::vector<PrepareTrial> trials;
   std::size_t chosen = 0;  // index into trials
+  // Where the chosen trial's steps' wall time went (recorded when
+  // StepPhases::time_new_steppers is set: each trial has its own Stepper).
+  StepPhases phases;
 };
 
 PrepareResult prepare_sample(const PrepareConfig& config, bool quiet);

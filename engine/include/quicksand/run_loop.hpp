@@ -18,6 +18,7 @@
 #include "quicksand/output_schedule.hpp"
 #include "quicksand/progress.hpp"
 #include "quicksand/run.hpp"
+#include "quicksand/stepper.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {
@@ -46,7 +47,7 @@ class RunLoop {
   // Records the start (a fresh run's first row; a resumed one continues its
   // schedule), takes the snapshots due, and checks there is room for the
   // first checkpoint (the output is larger still).
-  RunLoop(RunState& state, const RunLoopSettings& settings, bool resuming, RunTimes& times);
+  RunLoop(RunState& state, Stepper& stepper, const RunLoopSettings& settings, bool resuming, RunTimes& times);
 
   // Steps to the stop, the last state recorded: 0. On a stop signal, writes
   // a checkpoint and says so: 128 + the signal.
@@ -73,6 +74,7 @@ class RunLoop {
 
   RunState& s_;
   System& sys_;
+  Stepper& stepper_;  // the run's: it steps sys_
   const RunLoopSettings settings_;
   const StopSettings& stop_;
   RunTimes& times_;

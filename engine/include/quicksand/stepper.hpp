@@ -1,7 +1,11 @@
-// How a step is computed fast: the one place for threads, SIMD blocks,
-// prefetching, timers and the deferred half kick. Contact laws, controls and
-// measurements know none of it; whatever it does, the results are the bits
-// of the pair-at-a-time pipeline summed in pair order on one thread:
+// The machinery that advances a System it is given (quicksand/system.hpp):
+// the one place for threads, SIMD blocks, prefetching, timers and the
+// deferred half kick. The System holds the state; the Stepper holds only
+// what makes stepping fast, and whatever it does, the results are the bits
+// of the pair-at-a-time pipeline summed in pair order on one thread. One
+// Stepper may step several systems (its cached plan is for one list layout,
+// and layouts are unique in the process), but its thread balance and timers
+// then mix theirs: a caller keeps one Stepper per System it drives.
 //
 // - Threads (`thread_plan.hpp`): each thread owns a contiguous range of
 //   particles and computes their pairs; a particle at an interface between
@@ -14,7 +18,7 @@
 // - The deferred kick: a step whose state nobody measures leaves out the
 //   per-pair results and gives its closing half kick with the next step's
 //   opening one, in the same pass over the particles (the same operations:
-//   the same bits; 5-8 % of a step).
+//   the same bits). The kick left is the System's (System::pending_half_kick).
 // - Timers (`step_phases.hpp`), for `dem bench`: recorded once sized.
 #pragma once
 #include <cstdint>
@@ -43,15 +47,22 @@ class Stepper {
     if (StepPhases::time_new_steppers) phases.reset(StepPhases::time_new_steppers);
   }
 
+  // Unless s's full state (list and forces) was restored: build its
+  // neighbour list and evaluate the forces of its initial state without
+  // advancing the contact history, so that its first step starts from them.
+  void initialize(System& s, bool state_restored = false);
   // One velocity-Verlet step of s: the drift with the cell of the step's
   // start, then the control sets the cell of its end (it reads the cell and
   // the last forces, never positions), then the forces and the closing half
-  // kick. Left out unless measured, the control reads the forces at its
-  // next apply, or it may be done after this step: the per-pair results
-  // (but those that two threads share) and the closing kick, which the next
-  // step gives first.
-  void advance(System& s, Control& control, bool measured);
+  // kick. With measured = false the caller promises not to measure the
+  // state after it; then, unless the control reads the forces at its next
+  // apply or it may be done after this step, the step leaves out the
+  // per-pair results (but those that two threads share) and the closing
+  // kick, which the next step gives first (s.pending_half_kick).
+  void advance(System& s, Control& control, bool measured = true);
   // The forces of s's state (a kick the last step left is given first).
+  // history_dt scales the tangential displacement increment: dt in a step,
+  // 0 when only re-evaluating the forces of a given state.
   void compute_forces(System& s, double history_dt);
 
  private:
@@ -73,10 +84,8 @@ class Stepper {
   const ThreadPlan& thread_plan(const System& s);
   // Thread t's particles: the plan's when it is the team's, else an even split.
   ThreadRange own_particles(const System& s, std::size_t threads, std::size_t t) const;
-  std::uint64_t pair_layout_ = ~std::uint64_t{0};  // neighbors.layout the pair arrays belong to
-  ThreadPlan plan_;
+  ThreadPlan plan_;  // for one neighbors.layout: whichever system's list has it
   std::vector<Vec3> partial_force_, partial_torque_;  // of the shared particles, by slot
-  double pending_half_kick_ = 0.0;  // the half dt of a closing kick left to the next step, or 0
 };
 
 }  // namespace qs

@@ -1,8 +1,9 @@
-// The simulated system: the periodic cell, the particles, their neighbour
-// list with the contact histories, the material and the contact model, and
-// the results of the last force evaluation per pair. How a step is computed
-// fast (threads, SIMD blocks, the deferred half kick) is the Stepper's
-// (quicksand/stepper.hpp); what a step computes is the contact pipeline of
+// The simulated state: the periodic cell, the particles, their neighbour
+// list with the contact histories, the material and the contact model, the
+// time step, and the results of the last force evaluation per pair. It holds
+// no machinery: a Stepper (quicksand/stepper.hpp) advances a System it is
+// given, and how fast it does so changes none of the state's bits; what a
+// step computes is the contact pipeline of
 // quicksand/contact/reference_pipeline.hpp.
 #pragma once
 #include <cstdint>
@@ -14,12 +15,9 @@
 #include "quicksand/material.hpp"
 #include "quicksand/neighbor_list.hpp"
 #include "quicksand/particles.hpp"
-#include "quicksand/stepper.hpp"
 #include "quicksand/timestep.hpp"
 
 namespace qs {
-
-class Control;
 
 // What the last force evaluation found for each pair of the neighbour list
 // (zero for a pair apart).
@@ -49,18 +47,9 @@ class System {
   // dt for the current contacts (adaptive method; a complete state).
   void adapt_time_step() { dt = stiffness_time_step(*this, timestep.stiffness); }
 
-  // Unless the full state (list and forces) was restored: build the
-  // neighbour list and evaluate the forces of the initial state without
-  // advancing the contact history, so the first step starts from them.
-  void initialize(bool state_restored = false);
-  // One velocity-Verlet step; the control moves the cell. With
-  // measured = false the caller promises not to measure the state after
-  // it (the stepper then may leave out what only measurements read); the
-  // control's own readings are the stepper's to honour.
-  void advance(Control& control, bool measured = true) { stepper_.advance(*this, control, measured); }
-  // history_dt scales the tangential displacement increment: dt in a step,
-  // 0 when only re-evaluating the forces of a given state.
-  void compute_forces(double history_dt) { stepper_.compute_forces(*this, history_dt); }
+  // The half dt of a closing kick the last step left to the next one (0:
+  // none); the velocities are those of the step's end only when it is 0.
+  double pending_half_kick = 0.0;
 
   // The per-pair results; an internal error when the last step left them
   // out (a step advanced with measured = false).
@@ -69,7 +58,7 @@ class System {
   PairResults& restored_pair_results();
   // Whether the state is complete: the per-pair results current and the
   // velocities those of the step's end (what a sample file must hold).
-  bool complete() const { return complete_; }
+  bool complete() const { return complete_ && pending_half_kick == 0.0; }
 
   // Unit normal from first to second of pair c as the last force
   // evaluation had it (zero for a pair apart): recomputed from the
@@ -80,16 +69,14 @@ class System {
   double elastic_energy() const;  // the normal law's, of all contacts
   Vec3 fluctuation_momentum() const;
 
-  // The speed machinery: its thread balance and timers (`dem bench`, tests).
-  Stepper& stepper() { return stepper_; }
-  const Stepper& stepper() const { return stepper_; }
-
  private:
   friend class Stepper;
   void require_complete(const char* what) const;
   PairResults results_;
+  // The neighbors.layout results_ are numbered for (their pairs apart are
+  // zero from then on).
+  std::uint64_t results_layout_ = ~std::uint64_t{0};
   bool complete_ = true;  // (a state read from a file has its results)
-  Stepper stepper_;
 };
 
 }  // namespace qs

@@ -87,7 +87,7 @@ void write_checkpoint(const std::string& path, const RunFile& file, const RunPro
 }
 
 ResumedRun read_checkpoint(const std::string& path, const RunConfig& cfg, const std::optional<SampleIdentity>& sample,
-                           const CheckpointReadOptions& options) {
+                           Stepper& stepper, const CheckpointReadOptions& options) {
   ResumedRun r;
   try {
     h5::Handle file = h5::open_file(path);
@@ -111,7 +111,7 @@ ResumedRun read_checkpoint(const std::string& path, const RunConfig& cfg, const 
     if (sample && r.progress.sample_digest != sample->digest)
       refuse(Kind::other_run, "it was written from another sample than " + sample->path);
 
-    r.system = load_sample(path, cfg.engine, /*verify_checksum=*/false);  // (verified above)
+    r.system = load_sample(path, cfg.engine, stepper, /*verify_checksum=*/false);  // (verified above)
     System& sys = r.system;
     const double dt = h5::read_attr_double(rg, "dt");
     const std::int64_t step = h5::read_attr_int(rg, "step");
@@ -158,12 +158,12 @@ ResumedRun read_checkpoint(const std::string& path, const RunConfig& cfg, const 
 }
 
 std::optional<ResumedRun> resume_from_checkpoint(const std::string& path, const RunConfig& cfg,
-                                                 const std::optional<SampleIdentity>& sample,
+                                                 const std::optional<SampleIdentity>& sample, Stepper& stepper,
                                                  RefusedCheckpoint on_refused) {
   if (!std::filesystem::exists(path)) return std::nullopt;
   try {
     require_walk_ends(path, walk_time_limit(path));
-    ResumedRun resumed = read_checkpoint(path, cfg, sample);
+    ResumedRun resumed = read_checkpoint(path, cfg, sample, stepper);
     if (!resumed.note.empty()) std::fprintf(stderr, "dem run: checkpoint %s: %s\n", path.c_str(), resumed.note.c_str());
     return resumed;
   } catch (const CheckpointRefused& e) {

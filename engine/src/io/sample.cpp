@@ -197,6 +197,7 @@ int compare_pairs(std::int64_t i0, std::int64_t j0, const std::int64_t* k0, std:
 }  // namespace
 
 bool read_state(hid_t group, System& s) {
+  s.pending_half_kick = 0.0;  // (the velocities are the file's)
   s.cell = read_cell(group, "cell/h");
   const std::size_t n = h5::length_of(group, "particles/radius");
   if (n < 1 || n > kMaxSampleParticles)
@@ -300,7 +301,7 @@ bool read_state(hid_t group, System& s) {
   return true;
 }
 
-System load_sample(const std::string& path, const EngineSettings& engine, bool verify) {
+System load_sample(const std::string& path, const EngineSettings& engine, Stepper& stepper, bool verify) {
   if (!std::filesystem::exists(path)) throw Error("sample: " + path + " does not exist");
   require_regular_input(path, "sample");  // (opening a FIFO would block)
   h5::Handle file = h5::open_file(path);
@@ -326,7 +327,7 @@ System load_sample(const std::string& path, const EngineSettings& engine, bool v
     // (history carries over) and evaluate forces without advancing history.
     const bool exact = full && s.neighbors.skin == skin;
     s.neighbors.skin = skin;
-    s.initialize(exact);
+    stepper.initialize(s, exact);
     if (s.timestep.adaptive()) s.adapt_time_step();
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());

@@ -20,6 +20,7 @@
 #include "quicksand/config/run_config.hpp"
 #include "quicksand/io/series.hpp"
 #include "quicksand/io/snapshot.hpp"
+#include "quicksand/stepper.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {
@@ -94,10 +95,11 @@ struct SampleIdentity {
 
 // The checkpoint at `path` of the run of `config` (from `sample`, when
 // given: the checkpoint's starting state must be it), loaded with the run's
-// engine settings, its control restored, dt, step and time as stored.
+// engine settings (its forces evaluated by `stepper`), its control restored,
+// dt, step and time as stored.
 // Throws CheckpointRefused saying why (one line, without the path).
 ResumedRun read_checkpoint(const std::string& path, const RunConfig& config, const std::optional<SampleIdentity>& sample,
-                           const CheckpointReadOptions& options = {});
+                           Stepper& stepper, const CheckpointReadOptions& options = {});
 
 // What a run does with a checkpoint it is not given to resume.
 enum class RefusedCheckpoint {
@@ -110,7 +112,7 @@ enum class RefusedCheckpoint {
 // note on stderr. A refused one throws Error, or with `start_from_sample`
 // and a sample gives none after saying why on stderr.
 std::optional<ResumedRun> resume_from_checkpoint(const std::string& path, const RunConfig& config,
-                                                 const std::optional<SampleIdentity>& sample,
+                                                 const std::optional<SampleIdentity>& sample, Stepper& stepper,
                                                  RefusedCheckpoint on_refused);
 
 }  // namespace qs

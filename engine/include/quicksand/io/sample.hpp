@@ -8,6 +8,7 @@
 #include <string>
 
 #include "quicksand/io/hdf5.hpp"
+#include "quicksand/stepper.hpp"
 #include "quicksand/system.hpp"
 
 namespace qs {
@@ -22,10 +23,12 @@ void write_state(hid_t group, const System& s, const std::string& config_text);
 bool read_state(hid_t group, System& s);
 
 // Loads a sample file or, for a run file, its /final group, into a ready
-// system with the engine settings of a config. The file's checksum
+// system with the engine settings of a config (its initial forces evaluated
+// by `stepper`, the one that will step it). The file's checksum
 // (io/checksum.hpp) is verified first unless the caller already did; a file
 // without one (older engines, hand-made samples) loads unverified.
-System load_sample(const std::string& path, const EngineSettings& engine, bool verify_checksum = true);
+System load_sample(const std::string& path, const EngineSettings& engine, Stepper& stepper,
+                   bool verify_checksum = true);
 
 // A fingerprint of a packing (cell, radii, positions, velocities, spins):
 // which sample a checkpoint's run started from.
