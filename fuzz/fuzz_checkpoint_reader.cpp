@@ -17,7 +17,7 @@
 #include <string>
 
 #include "fuzz_common.hpp"
-#include "quicksand/io/checkpoint.hpp"
+#include "quicksand/files/checkpoint.hpp"
 #include "quicksand/config/run_config.hpp"
 
 namespace {

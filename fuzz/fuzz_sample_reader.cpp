@@ -13,7 +13,7 @@
 
 #include "fuzz_common.hpp"
 #include "quicksand/config/run_config.hpp"
-#include "quicksand/io/sample.hpp"
+#include "quicksand/files/sample.hpp"
 
 namespace {
 std::string path;

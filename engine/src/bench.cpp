@@ -10,7 +10,7 @@
 #include "quicksand/control/strain_rate.hpp"
 #include "quicksand/core_latency.hpp"
 #include "quicksand/config/run_config.hpp"
-#include "quicksand/io/sample.hpp"
+#include "quicksand/files/sample.hpp"
 #include "quicksand/measure/coordination.hpp"
 #include "quicksand/prepare.hpp"
 #include "quicksand/replicate.hpp"

@@ -6,7 +6,7 @@
 
 #include "quicksand/config/run_config.hpp"
 #include "quicksand/io/hdf5.hpp"
-#include "quicksand/io/sample.hpp"
+#include "quicksand/files/sample.hpp"
 #include "quicksand/printable.hpp"
 #include "quicksand/stepper.hpp"
 #include "quicksand/timestep.hpp"

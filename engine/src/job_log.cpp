@@ -6,7 +6,7 @@
 
 #include "quicksand/control/control.hpp"
 #include "quicksand/config/run_config.hpp"
-#include "quicksand/io/series.hpp"
+#include "quicksand/files/series.hpp"
 #include "quicksand/prepare.hpp"
 #include "quicksand/run.hpp"
 #include "quicksand/system.hpp"

@@ -15,7 +15,7 @@
 #include "quicksand/io/atomic_file.hpp"
 #include "quicksand/io/checksum.hpp"
 #include "quicksand/io/output_lock.hpp"
-#include "quicksand/io/sample.hpp"
+#include "quicksand/files/sample.hpp"
 #include "quicksand/job_log.hpp"
 #include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/stress.hpp"

@@ -9,9 +9,9 @@
 
 #include "quicksand/control/registry.hpp"
 #include "quicksand/io/atomic_file.hpp"
-#include "quicksand/io/checkpoint.hpp"
+#include "quicksand/files/checkpoint.hpp"
 #include "quicksand/io/output_lock.hpp"
-#include "quicksand/io/sample.hpp"
+#include "quicksand/files/sample.hpp"
 #include "quicksand/job_log.hpp"
 #include "quicksand/measure/registry.hpp"
 #include "quicksand/run_end_check.hpp"

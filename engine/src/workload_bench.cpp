@@ -14,7 +14,7 @@
 #include "quicksand/io/checksum.hpp"
 #include "quicksand/config/run_config.hpp"
 #include "quicksand/io/hdf5.hpp"
-#include "quicksand/io/sample.hpp"
+#include "quicksand/files/sample.hpp"
 #include "quicksand/prepare.hpp"
 #include "quicksand/run.hpp"
 #include "quicksand/step_phases.hpp"

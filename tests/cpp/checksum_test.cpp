@@ -11,7 +11,7 @@
 #include <csignal>
 #include <filesystem>
 
-#include "quicksand/io/checkpoint.hpp"
+#include "quicksand/files/checkpoint.hpp"
 #include "quicksand/io/checksum.hpp"
 #include "quicksand/io/hdf5.hpp"
 #include "test_helpers.hpp"

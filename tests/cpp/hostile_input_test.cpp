@@ -19,9 +19,9 @@
 
 #include "quicksand/config/run_config.hpp"
 #include "quicksand/io/hdf5.hpp"
-#include "quicksand/io/sample.hpp"
-#include "quicksand/io/series.hpp"
-#include "quicksand/io/snapshot.hpp"
+#include "quicksand/files/sample.hpp"
+#include "quicksand/files/series.hpp"
+#include "quicksand/files/snapshot.hpp"
 #include "test_helpers.hpp"
 
 namespace qs::test {

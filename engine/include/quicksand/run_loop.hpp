@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "quicksand/control/control.hpp"
-#include "quicksand/io/checkpoint.hpp"
+#include "quicksand/files/checkpoint.hpp"
 #include "quicksand/config/run_config.hpp"
-#include "quicksand/io/series.hpp"
-#include "quicksand/io/snapshot.hpp"
+#include "quicksand/files/series.hpp"
+#include "quicksand/files/snapshot.hpp"
 #include "quicksand/measure/observables.hpp"
 #include "quicksand/measure/measurement.hpp"
 #include "quicksand/output_schedule.hpp"

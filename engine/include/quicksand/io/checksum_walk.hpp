@@ -1,5 +1,5 @@
 // A file's checksum computed in a child process, so that a file on which
-// HDF5 loops or crashes cannot hang or crash the reader (io/checkpoint.hpp
+// HDF5 loops or crashes cannot hang or crash the reader (files/checkpoint.hpp
 // walks every checkpoint so before reading it).
 #pragma once
 #include <string>

@@ -1,4 +1,4 @@
-#include "quicksand/io/checkpoint.hpp"
+#include "quicksand/files/checkpoint.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,7 +8,7 @@
 #include "quicksand/io/checkpoint_group.hpp"
 #include "quicksand/io/checksum.hpp"
 #include "quicksand/io/hdf5.hpp"
-#include "quicksand/io/sample.hpp"
+#include "quicksand/files/sample.hpp"
 #include "quicksand/version.hpp"
 
 namespace qs {

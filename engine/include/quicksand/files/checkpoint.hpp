@@ -18,8 +18,8 @@
 #include "quicksand/control/control.hpp"
 #include "quicksand/io/checksum_walk.hpp"
 #include "quicksand/config/run_config.hpp"
-#include "quicksand/io/series.hpp"
-#include "quicksand/io/snapshot.hpp"
+#include "quicksand/files/series.hpp"
+#include "quicksand/files/snapshot.hpp"
 #include "quicksand/stepper.hpp"
 #include "quicksand/system.hpp"
 

@@ -1,4 +1,4 @@
-#include "quicksand/io/sample.hpp"
+#include "quicksand/files/sample.hpp"
 
 #include <cmath>
 #include <filesystem>

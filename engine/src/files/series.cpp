@@ -1,4 +1,4 @@
-#include "quicksand/io/series.hpp"
+#include "quicksand/files/series.hpp"
 
 namespace qs {
 

@@ -1,4 +1,4 @@
-#include "quicksand/io/snapshot.hpp"
+#include "quicksand/files/snapshot.hpp"
 
 #include <cmath>
 #include <cstdio>
