@@ -16,7 +16,6 @@ std::uint64_t new_layout() {
 }
 }  // namespace
 
-
 bool NeighborList::PairKey::operator<(const PairKey& o) const {
   return j != o.j ? j < o.j : k < o.k;
 }
