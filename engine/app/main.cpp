@@ -1,6 +1,7 @@
 // The `dem` command line: prepare, run, estimate, info, models, bench.
 #include <cstdio>
 #include <cstring>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -62,7 +63,7 @@ const char* kEstimateHelp =
     "dem estimate prepare CONFIG.json\n"
     "dem estimate --batch < JOBS.json\n"
     "  Prints how many steps a job will take, before it runs, as JSON:\n"
-    "  {\"steps\": N, \"dt\": seconds} (steps null where its end cannot be told,\n"
+    "  {\"dt\": seconds, \"steps\": N} (steps null where its end cannot be told,\n"
     "  e.g. a servo run to convergence). A run's from its sample's smallest\n"
     "  sphere (or R, metres): the first of its stop criteria and its loading's\n"
     "  own end; a preparation's, all its trials. The stiffness time step counts\n"
@@ -108,6 +109,7 @@ struct Args {
   std::optional<double> min_radius;
   std::int64_t steps = 2000;
   int replicate = 1;
+  std::set<std::string> options;  // every option given, for commands that take few
   bool batch = false, resume = false, resume_if_matching = false, restart = false, quiet = false, help = false, json = false, workload = false;
 };
 
@@ -135,6 +137,7 @@ Args parse(int argc, char** argv, int first) {
       if (k + 1 >= argc) throw qs::Error(s + " needs a value");
       return argv[++k];
     };
+    if (!s.empty() && s[0] == '-') a.options.insert(s);
     if (s == "-h" || s == "--help") a.help = true;
     else if (s == "-o" || s == "--output") a.output = value();
     else if (s == "--sample") a.sample = value();
@@ -193,6 +196,11 @@ int dispatch(int argc, char** argv) {
   if (cmd == "estimate") {
     if (a.help) return std::fputs(kEstimateHelp, stdout), 0;
     need(a.batch ? a.positional.empty() : a.positional.size() == 2, kEstimateHelp);
+    for (const std::string& option : a.options)
+      if (option != "--sample" && option != "--min-radius" && option != "--batch")
+        throw qs::Error("dem estimate takes no " + option + " (only --sample, --min-radius, --batch)");
+    if (a.batch && (!a.sample.empty() || a.min_radius))
+      throw qs::Error("dem estimate --batch takes its min_radius from its document, not --sample or --min-radius");
     qs::EstimateOptions o;
     o.batch = a.batch;
     if (!a.batch) o.kind = a.positional[0], o.config_path = a.positional[1];

@@ -102,11 +102,11 @@ int run_command(const RunOptions& opt) {
   const std::unique_ptr<OutputLock> lock = guard_outputs(opt, checkpoint);
   remember_lock_for_signals(lock->path());
 
-  // The sample, when given: a fresh start's state, and what a checkpoint's
-  // run must have started from.
   // One Stepper for the run: it evaluates the loaded state's forces and
   // steps it (its balance and timers carry through).
   Stepper stepper;
+  // The sample, when given: a fresh start's state, and what a checkpoint's
+  // run must have started from.
   std::optional<System> sample;
   std::optional<SampleIdentity> sample_id;
   if (!opt.sample_path.empty()) {

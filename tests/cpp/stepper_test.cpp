@@ -51,8 +51,14 @@ void expect_same_state(const System& a, const System& b, const std::string& what
   EXPECT_EQ(a.pending_half_kick, b.pending_half_kick) << what;
 }
 
+// Threads for one test, back to one however it ends (the others run serial).
+struct ThreadsForThisTest {
+  explicit ThreadsForThisTest(int n) { omp_set_num_threads(n); }
+  ~ThreadsForThisTest() { omp_set_num_threads(1); }
+};
+
 TEST(Stepper, OneStepperGivesTwoSystemsTheBitsOfTheirOwn) {
-  omp_set_num_threads(3);
+  const ThreadsForThisTest threads(3);
   System a = packing(), b = renumbered(a);
   System shared_a = a, shared_b = b;
   Stepper own_a, own_b, shared;
@@ -79,7 +85,6 @@ TEST(Stepper, OneStepperGivesTwoSystemsTheBitsOfTheirOwn) {
     }
   }
   EXPECT_GT(a.neighbors.builds, 1u);
-  omp_set_num_threads(1);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Steps advanced without measurements (System::advance, not measurable:
+// Steps advanced without measurements (Stepper::advance, not measurable:
 // no per-pair results stored, the closing half kick left to the next step)
 // must leave the dynamics exactly as it is, on any number of threads (the
 // sums of the particles two threads share still read the results of their

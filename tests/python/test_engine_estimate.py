@@ -59,6 +59,10 @@ def test_a_constant_rate_run_takes_the_steps_it_is_told(tmp_path, sample, doc, w
     ({"control": {"type": "drained", "lateral_stress": 1e5, "axial_rate": 1e-4, "axial_strain": 0.003},
       "stop": {}}, 0.05),
     ({"control": {"type": "drained", "lateral_stress": 1e5, "axial_rate": 1e-4}, "stop": {"eps_dev": 0.003}}, 0.3),
+    # ... and at the first of its own end and its stop
+    ({"control": {"type": "drained", "lateral_stress": 1e5, "axial_rate": 1e-4, "axial_strain": 0.003},
+      "stop": {"eps_dev": 0.02}}, 0.05),
+    ({"control": UTC, "stop": {"time": 12.0}, "timestep": {"method": "stiffness"}}, 0.25),
 ])
 def test_an_adapting_run_takes_about_the_steps_it_is_told(tmp_path, sample, doc, rel):
     told, took = steps_run(tmp_path, sample, doc)
@@ -72,9 +76,56 @@ def test_a_preparation_takes_about_the_steps_it_is_told(sample):
     assert told["steps"] == pytest.approx(took, rel=0.35), (told, took)
 
 
-def test_a_servo_to_convergence_has_no_estimate(tmp_path, sample):
+def test_a_preparation_counts_the_spheres_it_makes_and_the_trials_it_may_take(tmp_path, sample):
+    doc = json.loads((sample.parent / "s_prep.json").read_text())
+    base = estimate("prepare", sample.parent / "s_prep.json")["steps"]
+    cases = {
+        # a size of count 0 makes no sphere, so no shorter step
+        "unused_size": {**doc, "particles": {"diameters": [0.1e-3, *doc["particles"]["diameters"]],
+                                             "counts": [0, *doc["particles"]["counts"]]}},
+        "converged": {**doc, "prepare": {"protocol": "converged"}},
+        "one_trial": {**doc, "prepare": {"protocol": "converged", "max_trials": 1}},
+        "short_stages": {**doc, "prepare": {**doc["prepare"], "max_steps": 1000}},
+    }
+    got = {}
+    for name, case in cases.items():
+        (tmp_path / f"{name}.json").write_text(json.dumps(case))
+        got[name] = estimate("prepare", tmp_path / f"{name}.json")["steps"]
+    assert got["unused_size"] == base
+    assert got["converged"] == pytest.approx(2 * got["one_trial"], abs=2)
+    assert got["short_stages"] <= 3 * 1000 < base
+
+
+@pytest.mark.parametrize("doc, says", [
+    ({"control": {"type": "strain_rate", "rates": [1e-4, 1e-4, 1e-4]}, "stop": {"eps_dev": 0.01}},
+     "is never reached: the run would not end"),
+    ({"control": {"type": "none"}, "stop": {"eps_dev": 0.01}}, "is never reached: the run would not end"),
+    ({"control": {"type": "drained", "lateral_stress": 1e5, "axial_rate": 1e-4, "axial_strain": -0.01}, "stop": {}},
+     "control.axial_strain"),
+])
+def test_a_run_that_would_not_end_is_refused_as_dem_run_refuses_it(tmp_path, sample, doc, says):
+    cfg = tmp_path / "never.json"
+    cfg.write_text(json.dumps(doc))
+    for command in (["estimate", "run", cfg, "--sample", sample], ["run", cfg, "--sample", sample, "-o", tmp_path / "o.h5"]):
+        proc = subprocess.run([str(DEM), *map(str, command)], capture_output=True, text=True, timeout=60)
+        assert proc.returncode != 0 and says in proc.stderr, (command[0], proc.stderr)
+
+
+def test_a_run_past_any_count_of_steps_has_no_estimate(tmp_path, sample):
+    cfg = tmp_path / "forever.json"
+    cfg.write_text(json.dumps({"control": UTC, "stop": {"time": 1e300}}))
+    assert estimate("run", cfg, "--sample", sample)["steps"] is None
+
+
+@pytest.mark.parametrize("doc", [
+    {"control": {"type": "stress", "target": [1e5, 1e5, 1e5]}, "stop": {"converged": True}},
+    # a cyclic test's half cycles span what the packing gives: 28 to 4 748 steps for two cycles of this
+    # sample at CSR 0.1 to 0.3
+    {"control": {"type": "cyclic_undrained", "csr": 0.2, "rate": 1e-4}, "stop": {}},
+])
+def test_a_run_whose_end_is_the_packings_has_no_estimate(tmp_path, sample, doc):
     cfg = tmp_path / "servo.json"
-    cfg.write_text(json.dumps({"control": {"type": "stress", "target": [1e5, 1e5, 1e5]}, "stop": {"converged": True}}))
+    cfg.write_text(json.dumps(doc))
     assert estimate("run", cfg, "--sample", sample)["steps"] is None
 
 
@@ -89,11 +140,27 @@ def test_a_batch_estimates_each_config_and_names_a_bad_one(sample):
     assert got["prepares"]["s"] == estimate("prepare", sample.parent / "s_prep.json")
 
 
+@pytest.mark.parametrize("batch, says", [
+    ({"min_radius": 1e-4, "run": {}}, "unknown key 'batch.run'"),
+    ({"min_radius": 1e-4, "runs": [{"control": UTC}]}, "'batch.runs' must be an object"),
+    ({"min_radius": 1e-4, "runs": {"a": 5}}, "'batch.runs.a' must be a config"),
+    ({"runs": {}}, "batch.min_radius"),
+    ([1, 2], "batch: must be an object"),
+])
+def test_a_wrong_batch_is_one_line_and_a_failure(batch, says):
+    proc = subprocess.run([str(DEM), "estimate", "--batch"], input=json.dumps(batch), capture_output=True, text=True)
+    assert proc.returncode != 0 and proc.stdout == ""
+    assert len(proc.stderr.strip().splitlines()) == 1 and says in proc.stderr, proc.stderr
+
+
 @pytest.mark.parametrize("args, says", [
     (("run", "CFG"), "exactly one of --sample and --min-radius"),
     (("run", "CFG", "--min-radius", "-1"), "--min-radius needs a length"),
     (("shear", "CFG", "--min-radius", "1e-4"), "'run' or 'prepare'"),
     (("run", "CFG", "--sample", "/nonexistent.h5"), "/nonexistent.h5"),
+    (("run", "CFG", "--min-radius", "1e-4", "-o", "x.h5"), "takes no -o"),
+    (("run", "CFG", "--min-radius", "1e-4", "--threads", "2"), "takes no --threads"),
+    (("prepare", "CFG", "--min-radius", "1e-4"), "takes no --sample or --min-radius"),
 ])
 def test_a_wrong_estimate_call_is_one_line_and_a_failure(tmp_path, args, says):
     cfg = tmp_path / "run.json"

@@ -9,11 +9,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 IO_DIRS = (ROOT / "engine" / "include" / "quicksand" / "io", ROOT / "engine" / "src" / "io")
 GENERIC = {"quicksand/types.hpp", "quicksand/printable.hpp"}
-INCLUDE = re.compile(r'^\s*#\s*include\s*[<"](quicksand/[^">]+)[">]', re.M)
+INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"', re.M)
 
 
 def domain_includes(text):
-    """The quicksand headers a source includes that are not generic."""
+    """The project headers a source includes that are not generic (a
+    relative include counts: io/ names its headers from the include root)."""
     return [h for h in INCLUDE.findall(text) if not h.startswith("quicksand/io/") and h not in GENERIC]
 
 
@@ -30,3 +31,4 @@ def test_the_check_sees_a_domain_include():
         "quicksand/system.hpp"]
     assert domain_includes('#include "quicksand/files/sample.hpp"\n') == ["quicksand/files/sample.hpp"]
     assert domain_includes('#include "quicksand/types.hpp"\n#include <vector>\n') == []
+    assert domain_includes('#include "../system.hpp"\n') == ["../system.hpp"]

@@ -325,8 +325,8 @@ def test_the_plan_is_printed_under_a_dry_run(wd_built):
     base = sp.base_runs(CI)  # (what the default target runs)
     runs = {spec.name: sp.run_json(CI, spec) for spec in base}
     samples = {spec.sample.name: sp.prepare_json(CI, spec.sample) for spec in base}
-    told = je.engine_steps(str(DEM), runs, samples, 0.5 * min(CI["particles"]["diameters"]))
-    assert int(m.group(1).replace(",", "")) == sum(told.values())
+    told = je.engine_steps(str(DEM), runs, samples, ec.min_radius(CI["particles"]))
+    assert int(m.group(1).replace(",", "")) == sum(told.steps.values())
     quiet = snakemake(wd, "-n", "--quiet", "--configfile", "config/ci.yaml")
     assert "plan: 9 engine jobs" in quiet.stdout
 
@@ -411,22 +411,26 @@ def test_another_analysis_interpreter_redoes_no_engine_job(tmp_path):
 
 
 def test_the_workflow_asks_the_engine_for_the_steps(tmp_path):
-    """One `dem estimate --batch` for every job (test_engine_estimate.py holds
-    the estimates against the steps the runs take); without an engine that
-    answers, no steps rather than a guess."""
+    """One `dem estimate --batch` per sample size for every job
+    (test_engine_estimate.py holds the estimates against the steps the runs
+    take); a refused config is named with the engine's reason; without an
+    engine that answers, no steps rather than a guess, and why."""
     if not DEM.exists():
         pytest.skip("engine not built (tools/build.sh)")
     run = {"control": {"type": "strain_rate", "rates": [1.0e-4, -5.0e-5, -5.0e-5]}, "stop": {"eps_dev": 0.05},
-           "timestep": {"rayleigh_fraction": 0.2}}
-    stiff = {**run, "timestep": {"method": "stiffness", "stiffness": {"safety": 0.25}}}
+           "timestep": {"dt": 0.05}}
     servo = {"control": {"type": "stress", "target": [1e5, 1e5, 1e5]}, "stop": {"converged": True}}
-    told = je.engine_steps(str(DEM), {"utc": run, "stiff": stiff, "servo": servo, "bad": {"control": {"type": "x"}}},
-                           {}, 0.5 * 0.26e-3)
-    assert told[("run", "utc")] == pytest.approx(6595, rel=0.01)  # (what a CI-size run took at 0.2 T_R)
-    assert told[("run", "stiff")] == pytest.approx(told[("run", "utc")] * 0.2 / (0.85 * 0.25), rel=0.01)
-    assert told[("run", "servo")] is None and told[("run", "bad")] is None
+    rayleigh = {**run, "timestep": {"rayleigh_fraction": 0.2}}
+    runs = {"utc": run, "small": rayleigh, "large": rayleigh, "servo": servo, "bad": {"control": {"type": "x"}}}
+    told = je.engine_steps(str(DEM), runs, {}, {"utc": 1e-4, "small": 1e-4, "large": 2e-4, "servo": 1e-4, "bad": 1e-4})
+    # eps_dev / (its rate x dt): the deviatoric rate of [1e-4, -5e-5, -5e-5] is 1.5e-4 sqrt(2/3)
+    assert abs(told.of("run", "utc") - 0.05 / (1.5e-4 * (2 / 3) ** 0.5 * 0.05)) <= 1
+    # the Rayleigh step grows with the smallest sphere
+    assert told.of("run", "small") == pytest.approx(2 * told.of("run", "large"), abs=1)
+    assert told.of("run", "servo") is None and ("run", "servo") not in told.refused
+    assert "control.type" in told.refused[("run", "bad")] and told.of("run", "bad") is None
     fake = tmp_path / "dem"
-    fake.write_text("#!/bin/sh\nexit 3\n")
+    fake.write_text("#!/bin/sh\necho 'no such command' >&2\nexit 3\n")
     fake.chmod(0o755)
-    assert je.engine_steps(str(fake), {"utc": run}, {}, 1e-4) is None
-    assert je.engine_steps(str(tmp_path / "none"), {"utc": run}, {}, 1e-4) is None
+    assert je.engine_steps(str(fake), {"utc": run}, {}, 1e-4).missing == "did not answer (no such command)"
+    assert je.engine_steps(str(tmp_path / "none"), {"utc": run}, {}, 1e-4).missing == "not built yet"

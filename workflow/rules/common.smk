@@ -91,7 +91,6 @@ wildcard_constraints:
     study=one_of(STUDIES) if STUDIES else "(?!)",
 
 
-MIN_RADIUS = 0.5 * min(float(d) for d in config["particles"]["diameters"])
 ASSUMED_NS = float(config["schedule"]["assumed_ns_per_particle_step"])
 # Prints the estimate of an engine job when it starts, with the speed the
 # engine jobs finished by then have measured (workflow/scripts/job_estimate.py).
@@ -111,21 +110,20 @@ ENGINE_RULES = {"prepare": "prepare", "shear": "run"}
 
 
 @functools.lru_cache(maxsize=None)
-def engine_steps():
-    """{(job, name): steps or None} of every sample and run, told by the engine
-    in one call (build/bin/dem, else the installed copy); None before the
-    engine is built. Not a param of any job: the steps are advice, and a
-    rebuilt engine must not make finished jobs out of date."""
-    dem = next((d for d in (BUILD_BIN, BIN) if os.access(d, os.X_OK)), None)
-    if dem is None:
-        return None
-    return je.engine_steps(dem, {name: run_doc(name) for name in RUN_SPECS},
-                           {name: prepare_doc(name) for name in SAMPLE_SPECS}, MIN_RADIUS)
+def told_steps():
+    """What the engine tells of every sample's and run's steps, in one call
+    (je.Told). It asks build/bin/dem, which the jobs' installed copy is made
+    from (else the installed copy). Not a param of any job: the steps are
+    advice, and a rebuilt engine must not make finished jobs out of date."""
+    dem = next((d for d in (BUILD_BIN, BIN) if je.is_engine(d)), BUILD_BIN)
+    runs = {name: run_doc(name) for name in RUN_SPECS}
+    radii = {name: ec.min_radius(prepare_doc(RUN_SPECS[name].sample.name)["particles"]) for name in RUN_SPECS}
+    return je.engine_steps(dem, runs, {name: prepare_doc(name) for name in SAMPLE_SPECS}, radii)
 
 
-def steps_of(job, name):
-    """The engine's estimate of job ("run" or "prepare") `name`, or None."""
-    return (engine_steps() or {}).get((job, name))
+def steps_of(rule, name):
+    """The engine's estimate of the `rule` job (prepare, shear) `name`, or None."""
+    return told_steps().of(ENGINE_RULES[rule], name)
 
 
 # A scheduler's time limit for a job whose steps are not known yet (the
@@ -164,11 +162,18 @@ def engine_plan(dag, cores):
         by_rule[job.rule.name] = by_rule.get(job.rule.name, 0) + 1
     kinds = ", ".join(f"{n} {rule}" for rule, n in sorted(by_rule.items()))
     disk = je.Disk(R)
-    if engine_steps() is None:
+    told = told_steps()
+    if told.missing:
         return (f"plan: {len(jobs)} engine jobs ({kinds}) of {N_PARTICLES:,} spheres; their steps come from "
-                f"the engine (dem estimate), which is not built yet: the workflow's build job makes it, or "
+                f"the engine (dem estimate), which is {told.missing}: the workflow's build job makes it, or "
                 f"`bash tools/build.sh` now, and a dry run then plans the time")
-    known = {id(job): job_steps(job) for job in jobs}
+    known = {id(job): dag_job_steps(job) for job in jobs}
+    refused = [(job_name(job), told.refused[(ENGINE_RULES[job.rule.name], job_name(job))]) for job in jobs
+               if (ENGINE_RULES[job.rule.name], job_name(job)) in told.refused]
+    if refused:
+        name, why = refused[0]
+        return (f"plan: the engine refuses the config of {len(refused)} of the {len(jobs)} engine jobs "
+                f"(first: {name}: {why}); they would fail")
     unknown = sum(1 for s in known.values() if s is None)
     steps = sum(s for s in known.values() if s is not None)
     ns, source = je.speed(R, ASSUMED_NS)
@@ -184,11 +189,14 @@ def engine_plan(dag, cores):
             f"disk ~{mb:,.0f} MB in {R}/ ({disk.source})")
 
 
-def job_steps(job):
-    """The engine's estimate of a prepare or shear job of the DAG, or None."""
-    if job.rule.name == "prepare":
-        return steps_of("prepare", job.wildcards.sample)
-    return steps_of("run", job.wildcards.run)
+def job_name(job):
+    """The sample or run an engine job of the DAG makes."""
+    return job.wildcards.sample if job.rule.name == "prepare" else job.wildcards.run
+
+
+def dag_job_steps(job):
+    """The engine's estimate of an engine job of the DAG, or None."""
+    return steps_of(job.rule.name, job_name(job))
 
 
 def critical_path_steps(jobs, known):

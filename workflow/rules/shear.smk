@@ -37,7 +37,7 @@ rule shear:
     priority: 5
     resources:
         mem_mb=2000,
-        runtime=lambda wc: runtime_minutes(steps_of("run", wc.run)),
+        runtime=lambda wc: runtime_minutes(steps_of("shear", wc.run)),
     message:
         "Shearing {input.sample}: {params.what} -> {output}; progress in {log}"
     shell:

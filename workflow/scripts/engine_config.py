@@ -119,6 +119,11 @@ def sample_name(label: str) -> str:
     return f"n{label}"
 
 
+def min_radius(particles: dict) -> float:
+    """The smallest sphere of a prepare JSON's `particles` (sizes of count 0 make none)."""
+    return 0.5 * min(float(d) for d, n in zip(particles["diameters"], particles["counts"]) if int(n) > 0)
+
+
 def sample_seed(base_seed: int, label: str) -> int:
     """Deterministic per-sample seed from the base seed and the porosity label.
 

@@ -17,26 +17,66 @@ import statistics
 import subprocess
 
 
-def engine_steps(dem: str, runs: dict, prepares: dict, min_radius: float) -> dict | None:
-    """{("run" | "prepare", name): steps or None} of the engine JSONs given
-    (None where the engine cannot tell a job's end, or refuses its config),
-    from one `dem estimate --batch`; None without an engine that answers."""
-    if not (os.path.isfile(dem) and os.access(dem, os.X_OK)):
-        return None
+def is_engine(dem: str) -> bool:
+    return os.path.isfile(dem) and os.access(dem, os.X_OK)
+
+
+class Told:
+    """What `dem estimate --batch` told of the engine JSONs given: each job's
+    steps (None where the engine cannot tell its end before it runs), the
+    configs it refused with its one-line reason, or, when it told nothing,
+    why not (`missing`)."""
+
+    def __init__(self, steps: dict | None = None, refused: dict | None = None, missing: str = ""):
+        self.steps, self.refused, self.missing = steps or {}, refused or {}, missing
+
+    def of(self, job: str, name: str) -> int | None:
+        return self.steps.get((job, name))
+
+
+def engine_steps(dem: str, runs: dict, prepares: dict, min_radius: float | dict) -> Told:
+    """`dem estimate --batch` of the runs' and preparations' engine JSONs (by
+    name); `min_radius`: the smallest sphere of the runs' samples, one for
+    all or by run name (a call for each radius)."""
+    radii = min_radius if isinstance(min_radius, dict) else {name: min_radius for name in runs}
+    groups = {}
+    for name, doc in runs.items():
+        groups.setdefault(float(radii[name]), {})[name] = doc
+    told = Told()
+    for k, (radius, group) in enumerate(sorted(groups.items()) or [(1.0, {})]):
+        part = one_batch(dem, group, prepares if k == 0 else {}, radius)
+        if part.missing:
+            return part
+        told.steps.update(part.steps)
+        told.refused.update(part.refused)
+    return told
+
+
+def one_batch(dem: str, runs: dict, prepares: dict, min_radius: float) -> Told:
+    if not is_engine(dem):
+        return Told(missing="not built yet")
     batch = json.dumps({"min_radius": min_radius, "runs": runs, "prepares": prepares})
     try:
         proc = subprocess.run([dem, "estimate", "--batch"], input=batch, capture_output=True, text=True,
                               timeout=120)
+    except (OSError, subprocess.SubprocessError) as exc:
+        return Told(missing=f"did not answer ({exc})")
+    try:
         answer = json.loads(proc.stdout) if proc.returncode == 0 else None
-    except (OSError, subprocess.SubprocessError, ValueError):
+    except ValueError:
         answer = None
     if not isinstance(answer, dict):
-        return None
-    out = {}
-    for kind, key in (("run", "runs"), ("prepare", "prepares")):
-        for name, estimate in (answer.get(key) or {}).items():
-            out[(kind, name)] = estimate.get("steps") if isinstance(estimate, dict) else None
-    return out
+        lines = (proc.stderr or "").strip().splitlines()
+        return Told(missing=f"did not answer ({lines[-1] if lines else f'exit {proc.returncode}'})")
+    told = Told()
+    for job, key in (("run", "runs"), ("prepare", "prepares")):
+        estimates = answer.get(key)
+        for name, estimate in (estimates.items() if isinstance(estimates, dict) else ()):
+            if isinstance(estimate, dict) and "error" in estimate:
+                told.refused[(job, name)] = str(estimate["error"])
+            elif isinstance(estimate, dict) and isinstance(estimate.get("steps"), int):
+                told.steps[(job, name)] = estimate["steps"]
+    return told
 
 
 def job_steps(dem: str, job: str, config: str, sample: str | None = None) -> tuple[int | None, str]:
@@ -54,7 +94,9 @@ def job_steps(dem: str, job: str, config: str, sample: str | None = None) -> tup
         steps = json.loads(proc.stdout).get("steps")
     except (ValueError, AttributeError):
         return None, "dem estimate answered no JSON"
-    return (int(steps), "") if steps is not None else (None, "its end cannot be told before it runs")
+    if isinstance(steps, int):
+        return steps, ""
+    return None, "its end cannot be told before it runs"
 
 
 def measured_speed(results: str, newest: int = 6) -> float | None:
@@ -212,12 +254,15 @@ def main(argv=None) -> int:
     ap.add_argument("config", help="the job's engine JSON")
     ap.add_argument("--sample", help="a run's sample")
     a = ap.parse_args(argv)
-    steps, why = job_steps(a.dem, a.job, a.config, a.sample)
-    if steps is None:
-        print(f"estimate: {a.name}: not available ({why})", flush=True)
-        return 0
-    ns, source = speed(a.results, a.assumed)
-    print(describe(a.name, steps, a.particles, ns, source), flush=True)
+    try:
+        steps, why = job_steps(a.dem, a.job, a.config, a.sample)
+        if steps is None:
+            print(f"estimate: {a.name}: not available ({why})", flush=True)
+            return 0
+        ns, source = speed(a.results, a.assumed)
+        print(describe(a.name, steps, a.particles, ns, source), flush=True)
+    except Exception as exc:  # (advice: it never stops the job it comes before)
+        print(f"estimate: {a.name}: not available ({type(exc).__name__}: {exc})", flush=True)
     return 0
 
 

@@ -14,9 +14,9 @@
 namespace qs {
 
 // The time step a job averages: the fixed one, or for the stiffness method
-// the fraction of the Rayleigh time of its smallest sphere that its safety
-// factor gives on average in the paper's packings (a CI-size UTC run at
-// safety 0.5 stepped at 0.37-0.50 T_R), within the method's bounds.
+// a fraction of the Rayleigh time of its smallest sphere in proportion to
+// its safety factor, within the method's bounds (a packing that stiffens as
+// it is sheared steps shorter than that: the estimate is advice).
 double expected_time_step(const EngineSettings& engine, double min_radius);
 
 struct StepEstimate {
@@ -29,9 +29,9 @@ struct StepEstimate {
 StepEstimate estimate_run(const RunConfig& config, double min_radius);
 // A preparation, all its trials: the gas compression to gas_porosity at
 // gas_rate, the servo's compaction from there to the target at its
-// max_rate, and the creep under the load (half the compaction again, as
-// the default protocol takes at 3 600 spheres); the converged protocol
-// needs about two trials, the arrested one and a fixed friction one.
+// max_rate, and the creep under the load, each stage at most max_steps;
+// the converged protocol needs about two trials (max_trials at most), the
+// arrested one and a fixed friction one.
 StepEstimate estimate_prepare(const PrepareConfig& config);
 
 // `dem estimate`: CONFIG (a run's, with its sample or --min-radius; or a

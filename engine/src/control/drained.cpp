@@ -17,6 +17,9 @@ DrainedTriaxial::Settings DrainedTriaxial::read(JsonReader& keys) {
   s.axial_rate = keys.number("axial_rate", s.axial_rate, -1e3, 1e3);
   if (s.axial_rate == 0.0) keys.fail("axial_rate", "must not be zero");
   s.end_axial_strain = keys.optional_number("axial_strain", -10.0, 10.0);
+  // (The run ends once the axial strain has passed it: against the rate, at once.)
+  if (s.end_axial_strain && !(*s.end_axial_strain * s.axial_rate > 0.0))
+    keys.fail("axial_strain", "must be reached by axial_rate: of its sign and not zero");
   s.servo = read_servo_settings(keys.object("servo"), servo_defaults(s.axial_rate));
   return s;
 }

@@ -32,6 +32,21 @@ std::unique_ptr<Control> construct(const typename C::Settings& s, const LoadingS
     return std::make_unique<C>(s, start.state);
 }
 
+// An optional trait of a loading's Settings: get(settings) where its
+// Settings have it (get's return type names the member, so that a Settings
+// without it drops out), else `otherwise`.
+template <class R, class Settings, class Get>
+R trait(const Settings& settings, Get get, R otherwise) {
+  return std::visit(
+      [&](const auto& s) -> R {
+        if constexpr (std::is_invocable_v<Get, decltype(s)>)
+          return get(s);
+        else
+          return otherwise;
+      },
+      settings);
+}
+
 }  // namespace
 
 LoadingSpec::LoadingSpec() : settings_(std::in_place_index<0>) {}
@@ -60,21 +75,6 @@ std::unique_ptr<Control> LoadingSpec::make(const LoadingStart& start) const {
     if (k == index_) out = construct<C>(std::get<decltype(k)::value>(settings_), start);
   });
   return out;
-}
-
-// An optional trait of a loading's Settings: get(settings) where its
-// Settings have it (get's return type names the member, so that a Settings
-// without it drops out), else `otherwise`.
-template <class R, class Settings, class Get>
-R trait(const Settings& settings, Get get, R otherwise) {
-  return std::visit(
-      [&](const auto& s) -> R {
-        if constexpr (std::is_invocable_v<Get, decltype(s)>)
-          return get(s);
-        else
-          return otherwise;
-      },
-      settings);
 }
 
 bool LoadingSpec::ends_by_itself() const {

@@ -127,7 +127,7 @@ struct ReferencePipeline {
 // Every pair of s's neighbour list through the reference pipeline in pair
 // order, the forces and torques summed onto each particle in ascending pair
 // order: the per-pair results, the particles' forces and the histories of
-// one force evaluation (what System::compute_forces does fast).
+// one force evaluation (what Stepper::compute_forces does fast).
 void reference_forces(System& s, double history_dt);
 
 }  // namespace qs

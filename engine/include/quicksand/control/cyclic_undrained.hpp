@@ -16,8 +16,6 @@
 // point (the loops' tips) besides its regular rows.
 #pragma once
 #include <array>
-#include <cmath>
-#include <optional>
 #include <string>
 
 #include "quicksand/control/control.hpp"
@@ -43,18 +41,8 @@ class CyclicUndrained final : public Control {
     bool end_when_all = false;       // end once every criterion on is met, not the first
     bool ends_by_itself() const { return true; }  // (max_cycles)
     bool reverses_strain() const { return true; }
-    // Its end depends on the packing: the time of a typical test, its cycles
-    // at small strain (up to max_cycles) and the large-strain ones that reach
-    // the double amplitude. A half cycle before liquefaction spans about
-    // kHalfCycleStrain at 100 kPa (the densest default sample's at CSR 0.2),
-    // and an early liquefaction takes about kTypicalCycles.
-    static constexpr double kHalfCycleStrain = 3e-4;
-    static constexpr int kTypicalCycles = 10;
-    std::optional<double> expected_duration() const {
-      if (rate == 0.0) return std::nullopt;
-      const int cycles = max_cycles < kTypicalCycles ? max_cycles : kTypicalCycles;
-      return (cycles * 2 * kHalfCycleStrain + 2 * double_amplitude) / std::abs(rate);
-    }
+    // (No expected_duration(): a half cycle's strain is the packing's, from
+    // 1e-5 to past 1e-2 as it liquefies, so its steps cannot be told.)
   };
   static Settings read(JsonReader& keys);
   CyclicUndrained(const Settings& s, const LoadingStart& start);

@@ -32,8 +32,8 @@ class DrainedTriaxial final : public StressServo {
     // (eps_dev grows about as fast as the axial strain in a drained test.)
     std::optional<double> eps_dev_rate() const { return std::abs(axial_rate); }
     std::optional<double> expected_duration() const {
-      if (!end_axial_strain || axial_rate == 0.0) return std::nullopt;
-      return std::abs(*end_axial_strain / axial_rate);
+      if (!end_axial_strain) return std::nullopt;
+      return *end_axial_strain / axial_rate;  // (of one sign: read() checks)
     }
   };
   static Settings read(JsonReader& keys);

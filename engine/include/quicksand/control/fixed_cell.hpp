@@ -1,6 +1,7 @@
 // Loading "none": the cell is fixed (contact-level tests, relaxation).
 #pragma once
-#include "quicksand/contact/law.hpp"
+#include <optional>
+
 #include "quicksand/control/control.hpp"
 
 namespace qs {
@@ -12,7 +13,9 @@ class FixedCell final : public Control {
   static constexpr const char* name = "none";
   static constexpr const char* description = "the cell fixed (L = 0)";
   static constexpr const char* rate_keys = "";
-  using Settings = NoSettings;
+  struct Settings {
+    std::optional<double> eps_dev_rate() const { return 0.0; }  // (no strain at all)
+  };
   static Settings read(JsonReader&) { return {}; }
   FixedCell() = default;
   FixedCell(const Settings&, const System&) {}

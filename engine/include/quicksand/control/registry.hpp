@@ -45,8 +45,8 @@ class LoadingSpec {
   bool reverses_strain() const;
   // For the step estimate (step_estimate.hpp), where its Settings say:
   // how fast eps_dev grows (1/s; eps_dev_rate()), and the time it takes to
-  // end by itself (s; expected_duration(): a typical one where it depends
-  // on the packing). Empty: the loading cannot tell.
+  // end by itself (s; expected_duration()). Empty: the loading cannot tell
+  // (its strain, or its end, is the packing's).
   std::optional<double> eps_dev_rate() const;
   std::optional<double> expected_duration() const;
   // Every registered loading.

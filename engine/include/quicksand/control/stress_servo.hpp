@@ -84,7 +84,7 @@ class MixedControl final : public StressServo {
   struct Settings {
     std::array<std::optional<double>, 3> target, rates;
     ServoSettings servo;
-    // A lower bound: the servoed axes counted as still.
+    // The servoed axes counted as still (their strain is the packing's).
     std::optional<double> eps_dev_rate() const {
       return deviatoric_strain(Vec3(rates[0].value_or(0.0), rates[1].value_or(0.0), rates[2].value_or(0.0)));
     }
